@@ -1,0 +1,34 @@
+// rdpn-render: synthetic RGB-D data with exact RDPN labels, in the BOP format.
+#include <CLI/CLI.hpp>
+#include <cstdio>
+#include <exception>
+#include <map>
+
+#include "render/cli/commands.h"
+#include "render/error.h"
+
+int main(int argc, char** argv) {
+  CLI::App app{"rdpn-render: exact RGB-D data and RDPN labels in the BOP format"};
+  app.require_subcommand(1);
+  std::map<std::string, rdpn::cli::Command> commands;
+  commands["models"] = rdpn::cli::add_models_command(app);
+  commands["scenes"] = rdpn::cli::add_scenes_command(app);
+  commands["verify"] = rdpn::cli::add_verify_command(app);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& error) {
+    return app.exit(error);
+  }
+  try {
+    for (const auto& [name, run] : commands) {
+      if (app.got_subcommand(name)) return run();
+    }
+  } catch (const rdpn::Error& error) {
+    std::fprintf(stderr, "rdpn-render: error: %s\n", error.what());
+    return 2;
+  } catch (const std::exception& error) {
+    std::fprintf(stderr, "rdpn-render: internal error: %s\n", error.what());
+    return 3;
+  }
+  return 1;
+}

@@ -1,0 +1,30 @@
+#pragma once
+// BOP image files: uint16 depth PNGs and 8-bit mask PNGs, written atomically through
+// atomic_file.h; colour images as PNG or JPG.
+#include <cstdint>
+#include <filesystem>
+#include <opencv2/core.hpp>
+#include <string>
+#include <vector>
+
+namespace rdpn {
+
+/// Encodes depth (mm, 0 = none) as uint16 value = round(depth_mm / depth_scale), rounding half
+/// away from zero; throws rdpn::Error naming `where` and the pixel if a depth is negative, not
+/// finite or does not fit in 16 bits at this scale.
+cv::Mat depth_to_png16(const std::vector<float>& depth_mm, int width, int height,
+                       double depth_scale, const std::string& where);
+
+/// Writes any 8-bit or 16-bit image as PNG (or JPG by extension), atomically.
+void write_image(const std::filesystem::path& file, const cv::Mat& image);
+
+/// Reads an image unchanged (IMREAD_UNCHANGED); throws rdpn::Error naming the file if missing
+/// or undecodable.
+cv::Mat read_image(const std::filesystem::path& file);
+
+/// Reads a BOP depth PNG into mm (value * depth_scale); throws rdpn::Error naming the file unless
+/// it is single-channel uint16 of the expected size.
+std::vector<float> read_depth_mm(const std::filesystem::path& file, double depth_scale,
+                                 int expected_width, int expected_height);
+
+}  // namespace rdpn

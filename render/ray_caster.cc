@@ -1,0 +1,246 @@
+#include "render/ray_caster.h"
+
+#include <embree3/rtcore.h>
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+
+#include <algorithm>
+#include <limits>
+#include <string>
+
+#include "render/error.h"
+
+namespace rdpn {
+namespace {
+
+// Embree reports errors through this callback; it throws, so every failing Embree call surfaces
+// as an exception at the call site instead of a silently broken scene.
+void throw_embree_error(void* /*user*/, RTCError code, const char* message) {
+  if (code == RTC_ERROR_NONE) return;
+  throw InternalError(std::string("Embree error ") + std::to_string(static_cast<int>(code)) + ": " +
+                      (message ? message : "(no message)"));
+}
+
+constexpr unsigned kInvalidId = RTC_INVALID_GEOMETRY_ID;
+
+// Row-major 3x4 [R | t] in Embree's column-major float3x4 layout.
+void pose_to_embree(const Pose& pose, float out[12]) {
+  for (int col = 0; col < 3; ++col) {
+    for (int row = 0; row < 3; ++row) out[col * 3 + row] = static_cast<float>(pose.R(row, col));
+  }
+  for (int row = 0; row < 3; ++row) out[9 + row] = static_cast<float>(pose.t_mm(row));
+}
+
+}  // namespace
+
+struct RayCaster::Impl {
+  RTCDevice device = nullptr;
+  std::vector<RTCScene> meshes;
+
+  Impl() {
+    device = rtcNewDevice(nullptr);
+    if (!device) throw InternalError("Embree: rtcNewDevice failed");
+    rtcSetDeviceErrorFunction(device, throw_embree_error, nullptr);
+  }
+  ~Impl() {
+    for (RTCScene scene : meshes) rtcReleaseScene(scene);
+    rtcReleaseDevice(device);
+  }
+  Impl(const Impl&) = delete;
+  Impl& operator=(const Impl&) = delete;
+};
+
+RayCaster::RayCaster() : impl_(std::make_unique<Impl>()) {}
+RayCaster::~RayCaster() = default;
+RayCaster::RayCaster(RayCaster&&) noexcept = default;
+RayCaster& RayCaster::operator=(RayCaster&&) noexcept = default;
+
+int RayCaster::mesh_count() const {
+  return static_cast<int>(impl_->meshes.size());
+}
+
+int RayCaster::add_mesh(const TriangleMesh& mesh) {
+  RDPN_CHECK(!mesh.vertices_mm.empty() && !mesh.faces.empty()) << "empty mesh";
+  RTCScene scene = rtcNewScene(impl_->device);
+  rtcSetSceneBuildQuality(scene, RTC_BUILD_QUALITY_HIGH);
+  RTCGeometry geometry = rtcNewGeometry(impl_->device, RTC_GEOMETRY_TYPE_TRIANGLE);
+  // rtcSetNewGeometryBuffer pads the buffer itself, as Embree's SSE loads need.
+  auto* vertices = static_cast<float*>(rtcSetNewGeometryBuffer(geometry, RTC_BUFFER_TYPE_VERTEX, 0,
+                                                               RTC_FORMAT_FLOAT3, 3 * sizeof(float),
+                                                               mesh.vertices_mm.size()));
+  for (size_t i = 0; i < mesh.vertices_mm.size(); ++i) {
+    for (int axis = 0; axis < 3; ++axis) vertices[3 * i + axis] = mesh.vertices_mm[i](axis);
+  }
+  auto* indices = static_cast<uint32_t*>(
+      rtcSetNewGeometryBuffer(geometry, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3,
+                              3 * sizeof(uint32_t), mesh.faces.size()));
+  for (size_t i = 0; i < mesh.faces.size(); ++i) {
+    for (int corner = 0; corner < 3; ++corner) indices[3 * i + corner] = mesh.faces[i][corner];
+  }
+  rtcCommitGeometry(geometry);
+  rtcAttachGeometry(scene, geometry);
+  rtcReleaseGeometry(geometry);
+  rtcCommitScene(scene);
+  impl_->meshes.push_back(scene);
+  return static_cast<int>(impl_->meshes.size()) - 1;
+}
+
+struct FrameScene::Impl {
+  RTCScene scene = nullptr;
+  ~Impl() {
+    if (scene) rtcReleaseScene(scene);
+  }
+};
+
+namespace {
+
+void attach_instance(RTCDevice device, RTCScene top, RTCScene child, const Pose& pose,
+                     unsigned id) {
+  RTCGeometry instance = rtcNewGeometry(device, RTC_GEOMETRY_TYPE_INSTANCE);
+  rtcSetGeometryInstancedScene(instance, child);
+  float transform[12];
+  pose_to_embree(pose, transform);
+  rtcSetGeometryTransform(instance, 0, RTC_FORMAT_FLOAT3X4_COLUMN_MAJOR, transform);
+  rtcCommitGeometry(instance);
+  rtcAttachGeometryByID(top, instance, id);
+  rtcReleaseGeometry(instance);
+}
+
+RTCScene build_top_scene(RTCDevice device, const std::vector<RTCScene>& meshes,
+                         const std::vector<MeshInstance>& instances, int only) {
+  RTCScene top = rtcNewScene(device);
+  for (size_t i = 0; i < instances.size(); ++i) {
+    if (only >= 0 && static_cast<int>(i) != only) continue;
+    const int mesh = instances[i].mesh;
+    RDPN_CHECK(mesh >= 0 && mesh < static_cast<int>(meshes.size())) << "mesh " << mesh;
+    attach_instance(device, top, meshes[mesh], instances[i].cam_from_obj, static_cast<unsigned>(i));
+  }
+  rtcCommitScene(top);
+  return top;
+}
+
+void init_ray(const Intrinsics& camera, int u, int v, RTCRay& ray) {
+  const Eigen::Vector3d direction = camera.ray_direction_z1(u, v);
+  ray.org_x = ray.org_y = ray.org_z = 0.f;
+  ray.dir_x = static_cast<float>(direction.x());
+  ray.dir_y = static_cast<float>(direction.y());
+  ray.dir_z = 1.f;
+  ray.tnear = 0.f;
+  ray.tfar = std::numeric_limits<float>::infinity();
+  ray.time = 0.f;
+  ray.mask = 0xFFFFFFFFu;
+  ray.id = 0;
+  ray.flags = 0;
+}
+
+RayHit hit_from(float tfar, unsigned inst_id, unsigned prim_id, float u, float v) {
+  RayHit hit;
+  if (inst_id == kInvalidId) return hit;
+  hit.depth_mm = tfar;
+  hit.instance = static_cast<int32_t>(inst_id);
+  hit.triangle = prim_id;
+  hit.bary_u = u;
+  hit.bary_v = v;
+  return hit;
+}
+
+void trace_row_single(RTCScene scene, const Intrinsics& camera, const PixelRect& rect, int v,
+                      RayHit* hits, const uint8_t* wanted) {
+  RTCIntersectContext context;
+  rtcInitIntersectContext(&context);
+  for (int u = rect.u0; u < rect.u1; ++u) {
+    const size_t index = static_cast<size_t>(v - rect.v0) * rect.width() + (u - rect.u0);
+    if (wanted && !wanted[index]) continue;
+    RTCRayHit ray_hit;
+    init_ray(camera, u, v, ray_hit.ray);
+    ray_hit.hit.geomID = kInvalidId;
+    ray_hit.hit.instID[0] = kInvalidId;
+    rtcIntersect1(scene, &context, &ray_hit);
+    hits[index] = hit_from(ray_hit.ray.tfar, ray_hit.hit.instID[0], ray_hit.hit.primID,
+                           ray_hit.hit.u, ray_hit.hit.v);
+  }
+}
+
+// Traces the 4-row band starting at v0 as 4 x 4 packets.
+void trace_band_packet16(RTCScene scene, const Intrinsics& camera, const PixelRect& rect, int v0,
+                         RayHit* hits, const uint8_t* wanted) {
+  RTCIntersectContext context;
+  rtcInitIntersectContext(&context);
+  context.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
+  alignas(64) RTCRayHit16 packet;
+  alignas(64) int valid[16];
+  size_t index_of[16];
+  for (int u0 = rect.u0; u0 < rect.u1; u0 += 4) {
+    int active = 0;
+    for (int lane = 0; lane < 16; ++lane) {
+      const int u = u0 + (lane & 3);
+      const int v = v0 + (lane >> 2);
+      valid[lane] = 0;
+      if (u >= rect.u1 || v >= rect.v1) continue;
+      const size_t index = static_cast<size_t>(v - rect.v0) * rect.width() + (u - rect.u0);
+      if (wanted && !wanted[index]) continue;
+      valid[lane] = -1;
+      index_of[lane] = index;
+      ++active;
+      const Eigen::Vector3d direction = camera.ray_direction_z1(u, v);
+      packet.ray.org_x[lane] = packet.ray.org_y[lane] = packet.ray.org_z[lane] = 0.f;
+      packet.ray.dir_x[lane] = static_cast<float>(direction.x());
+      packet.ray.dir_y[lane] = static_cast<float>(direction.y());
+      packet.ray.dir_z[lane] = 1.f;
+      packet.ray.tnear[lane] = 0.f;
+      packet.ray.tfar[lane] = std::numeric_limits<float>::infinity();
+      packet.ray.time[lane] = 0.f;
+      packet.ray.mask[lane] = 0xFFFFFFFFu;
+      packet.ray.id[lane] = lane;
+      packet.ray.flags[lane] = 0;
+      packet.hit.geomID[lane] = kInvalidId;
+      packet.hit.instID[0][lane] = kInvalidId;
+    }
+    if (active == 0) continue;
+    rtcIntersect16(valid, scene, &context, &packet);
+    for (int lane = 0; lane < 16; ++lane) {
+      if (!valid[lane]) continue;
+      hits[index_of[lane]] =
+          hit_from(packet.ray.tfar[lane], packet.hit.instID[0][lane], packet.hit.primID[lane],
+                   packet.hit.u[lane], packet.hit.v[lane]);
+    }
+  }
+}
+
+}  // namespace
+
+FrameScene::FrameScene(const RayCaster& caster, const std::vector<MeshInstance>& instances)
+    : FrameScene(caster, instances, -1) {}
+
+FrameScene::FrameScene(const RayCaster& caster, const std::vector<MeshInstance>& instances,
+                       int only)
+    : impl_(std::make_unique<Impl>()) {
+  impl_->scene = build_top_scene(caster.impl_->device, caster.impl_->meshes, instances, only);
+}
+
+FrameScene::~FrameScene() = default;
+FrameScene::FrameScene(FrameScene&&) noexcept = default;
+FrameScene& FrameScene::operator=(FrameScene&&) noexcept = default;
+
+void FrameScene::trace(const Intrinsics& camera, const PixelRect& rect, RayHit* hits,
+                       const uint8_t* wanted, TraceMode mode) const {
+  if (rect.empty()) return;
+  RTCScene scene = impl_->scene;
+  const int bands = (rect.height() + 3) / 4;
+  // Bands of 4 rows are independent work items: each pixel's result depends only on its ray.
+  tbb::parallel_for(tbb::blocked_range<int>(0, bands, 4),
+                    [&](const tbb::blocked_range<int>& range) {
+                      for (int band = range.begin(); band != range.end(); ++band) {
+                        const int v0 = rect.v0 + 4 * band;
+                        if (mode == TraceMode::kPacket16) {
+                          trace_band_packet16(scene, camera, rect, v0, hits, wanted);
+                        } else {
+                          for (int v = v0; v < std::min(v0 + 4, rect.v1); ++v) {
+                            trace_row_single(scene, camera, rect, v, hits, wanted);
+                          }
+                        }
+                      }
+                    });
+}
+
+}  // namespace rdpn

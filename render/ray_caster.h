@@ -1,0 +1,85 @@
+#pragma once
+// Embree 3 behind a small interface: one BVH per mesh (built once), instances of them placed by
+// poses in a per-frame scene, and camera rays traced through pixel centres with direction
+// z = 1, so that the hit distance is camera z (depth) in mm. Embree and TBB stay in the .cc.
+//
+// Thread safety: a RayCaster is filled once (add_mesh) and then only read; FrameScene objects
+// can be built and traced concurrently from many threads.
+#include <cstdint>
+#include <memory>
+#include <vector>
+
+#include "render/camera.h"
+#include "render/mesh.h"
+#include "render/pose.h"
+
+namespace rdpn {
+
+/// First hit along one pixel's ray.
+struct RayHit {
+  float depth_mm = 0;            // camera z of the hit, mm; 0 when nothing is hit
+  int32_t instance = -1;         // index into FrameScene's instance list, -1 when nothing is hit
+  uint32_t triangle = 0;         // triangle index within the instance's mesh
+  float bary_u = 0, bary_v = 0;  // hit = (1-u-v) * v0 + u * v1 + v * v2 (Embree's convention)
+
+  bool hit() const { return instance >= 0; }
+};
+
+/// A rectangle of pixels [u0, u1) x [v0, v1) in image coordinates; may extend beyond the image
+/// (for amodal silhouettes on an enlarged canvas).
+struct PixelRect {
+  int u0 = 0, v0 = 0, u1 = 0, v1 = 0;
+  int width() const { return u1 - u0; }
+  int height() const { return v1 - v0; }
+  bool empty() const { return u1 <= u0 || v1 <= v0; }
+};
+
+enum class TraceMode {
+  kPacket16,  // 4 x 4 pixel blocks traced as 16-wide packets (default: fastest here)
+  kSingle,    // one rtcIntersect1 per pixel (the reference path, for benchmarks)
+};
+
+class RayCaster {
+ public:
+  RayCaster();
+  ~RayCaster();
+  RayCaster(RayCaster&&) noexcept;
+  RayCaster& operator=(RayCaster&&) noexcept;
+
+  /// Builds and commits the BVH of `mesh` (object frame, mm); returns its handle (0, 1, ...).
+  int add_mesh(const TriangleMesh& mesh);
+  int mesh_count() const;
+
+ private:
+  friend class FrameScene;
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+/// One placement of a mesh: X_cam = cam_from_obj * X_obj.
+struct MeshInstance {
+  int mesh = 0;
+  Pose cam_from_obj;
+};
+
+class FrameScene {
+ public:
+  FrameScene(const RayCaster& caster, const std::vector<MeshInstance>& instances);
+  /// A scene holding only instance `only` of `instances` (its hits report instance `only`).
+  FrameScene(const RayCaster& caster, const std::vector<MeshInstance>& instances, int only);
+  ~FrameScene();
+  FrameScene(FrameScene&&) noexcept;
+  FrameScene& operator=(FrameScene&&) noexcept;
+
+  /// Traces the ray of every pixel of `rect` and writes hits[(v - v0) * rect.width() + (u - u0)].
+  /// When `wanted` is given (same layout), only pixels with wanted != 0 are traced; the others
+  /// are left untouched. Parallel over blocks of rows; results do not depend on thread count.
+  void trace(const Intrinsics& camera, const PixelRect& rect, RayHit* hits,
+             const uint8_t* wanted = nullptr, TraceMode mode = TraceMode::kPacket16) const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace rdpn

@@ -1,0 +1,34 @@
+#!/usr/bin/env bash
+# Installs every Debian 12 package the project needs (idempotent), then makes a Release build in
+# build/. Run as root (or with sudo available) on a fresh machine; later runs only rebuild.
+#   RDPN_BUILD_DIR   build folder (default: build)
+#   RDPN_JOBS        parallel compile jobs (default: number of cores)
+set -euo pipefail
+cd "$(dirname "$0")/.."
+
+PACKAGES=(
+  build-essential cmake pkg-config ccache git python3
+  libembree-dev libassimp-dev libopencv-dev libopenexr-dev libeigen3-dev
+  nlohmann-json3-dev libtbb-dev libyaml-cpp-dev libcli11-dev libbullet-dev libnanoflann-dev
+  libgtest-dev libgmock-dev
+  libtorch-dev libopenblas0-pthread
+)
+
+missing=()
+for package in "${PACKAGES[@]}"; do
+  dpkg-query -W -f='${Status}' "$package" 2>/dev/null | grep -q "install ok installed" ||
+    missing+=("$package")
+done
+if [ ${#missing[@]} -gt 0 ]; then
+  echo "setup: installing ${missing[*]}"
+  SUDO=""
+  [ "$(id -u)" -ne 0 ] && SUDO="sudo"
+  export DEBIAN_FRONTEND=noninteractive
+  $SUDO apt-get update -q
+  $SUDO apt-get install -y -q --no-install-recommends "${missing[@]}"
+fi
+
+BUILD_DIR="${RDPN_BUILD_DIR:-build}"
+JOBS="${RDPN_JOBS:-$(nproc)}"
+cmake -S . -B "$BUILD_DIR" -DCMAKE_BUILD_TYPE=Release >/dev/null
+cmake --build "$BUILD_DIR" -j "$JOBS"

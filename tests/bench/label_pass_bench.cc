@@ -1,0 +1,121 @@
+// Benchmark of the label pass on the 8 LM-O models at 640 x 480 (the real GT poses of the LM-O
+// conformance frames). Prints frames per second of:
+//   bare      Embree primary rays only (16-wide packets): the floor
+//   bare-1    the same with single rays
+//   labels    the label pass: depth, instance, object coordinates, region, residual
+//   labels+am the label pass with the amodal silhouettes of every instance (the full pass)
+//   write     encoding and writing every file of a frame (depth, masks, labels EXR, rgb)
+// Every figure is the median over rounds in which all variants run back to back, and the ratios
+// to the floor are taken within this one run.
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include <tbb/global_control.h>
+
+#include "render/bop_io.h"
+#include "render/dataset_writer.h"
+#include "render/label_renderer.h"
+#include "render/object_db.h"
+#include "render/shading.h"
+
+namespace fs = std::filesystem;
+using Clock = std::chrono::steady_clock;
+
+namespace {
+
+double median(std::vector<double> values) {
+  std::sort(values.begin(), values.end());
+  return values[values.size() / 2];
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  const fs::path lmo = argc > 1 ? fs::path(argv[1]) : fs::path("../shared/data/lmo");
+  const int threads = argc > 2 ? std::stoi(argv[2]) : 2;
+  const int rounds = argc > 3 ? std::stoi(argv[3]) : 5;
+  if (!fs::exists(lmo / "models" / "models_info.json")) {
+    std::fprintf(stderr, "label_pass_bench: no LM-O models under %s\n", lmo.c_str());
+    return 2;
+  }
+  tbb::global_control limit(tbb::global_control::max_allowed_parallelism, threads);
+  const rdpn::ObjectDb db = rdpn::ObjectDb::load(lmo / "models", 32);
+  const rdpn::LabelRenderer renderer(db);
+  const fs::path scene_dir = lmo / "conformance" / "test" / "000002";
+  const rdpn::SceneGt gt = rdpn::read_scene_gt(scene_dir / "scene_gt.json");
+  const rdpn::SceneCamera cameras =
+      rdpn::read_scene_camera(scene_dir / "scene_camera.json", 640, 480);
+  std::vector<std::pair<rdpn::Intrinsics, std::vector<rdpn::GtInstance>>> frames;
+  for (const auto& [im_id, instances] : gt) {
+    if (frames.size() == 20) break;
+    frames.emplace_back(cameras.at(im_id).intrinsics, instances);
+  }
+  const fs::path out = fs::temp_directory_path() / "rdpn-label-bench";
+  fs::remove_all(out);
+  rdpn::ScenePaths paths{out};
+  for (const char* sub : {"rgb", "depth", "mask", "mask_visib", "labels"}) {
+    fs::create_directories(out / sub);
+  }
+
+  struct Variant {
+    std::string name;
+    std::function<void(size_t)> run;
+    std::vector<double> fps;
+  };
+  rdpn::LabelPassOptions no_amodal;
+  no_amodal.amodal = false;
+  std::vector<rdpn::RenderedFrame> rendered(frames.size());
+  std::vector<Variant> variants = {
+      {"bare", [&](size_t i) { renderer.trace_primary(frames[i].first, frames[i].second); }, {}},
+      {"bare-1",
+       [&](size_t i) {
+         renderer.trace_primary(frames[i].first, frames[i].second, rdpn::TraceMode::kSingle);
+       },
+       {}},
+      {"labels",
+       [&](size_t i) { renderer.render(frames[i].first, frames[i].second, no_amodal); },
+       {}},
+      {"labels+am",
+       [&](size_t i) { rendered[i] = renderer.render(frames[i].first, frames[i].second); },
+       {}},
+      {"write",
+       [&](size_t i) {
+         rdpn::FrameRecord record;
+         record.im_id = static_cast<int>(i);
+         record.camera.intrinsics = frames[i].first;
+         record.gt = frames[i].second;
+         record.rendered = rendered[i];
+         record.rgb =
+             rdpn::shade_simple(renderer, frames[i].first, frames[i].second, rendered[i].hits, 1);
+         rdpn::write_frame_files(paths, record, {});
+       },
+       {}},
+  };
+  for (int round = 0; round < rounds; ++round) {
+    for (Variant& variant : variants) {
+      const auto start = Clock::now();
+      for (size_t i = 0; i < frames.size(); ++i) variant.run(i);
+      const double seconds = std::chrono::duration<double>(Clock::now() - start).count();
+      variant.fps.push_back(frames.size() / seconds);
+    }
+  }
+  const double floor_fps = median(variants[0].fps);
+  std::printf(
+      "label pass benchmark: %zu LM-O frames (8 objects, 640 x 480), %d threads, %d rounds\n",
+      frames.size(), threads, rounds);
+  std::printf("%-10s %10s %10s %16s\n", "pass", "frames/s", "ms/frame", "time / bare pass");
+  for (const Variant& variant : variants) {
+    const double fps = median(variant.fps);
+    std::printf("%-10s %10.1f %10.2f %16.2f\n", variant.name.c_str(), fps, 1000.0 / fps,
+                floor_fps / fps);
+  }
+  const double full = 1.0 / median(variants[3].fps) + 1.0 / median(variants[4].fps);
+  std::printf("everything (labels+am + write): %.1f frames/s\n", 1.0 / full);
+  fs::remove_all(out);
+  return 0;
+}

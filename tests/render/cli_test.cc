@@ -1,0 +1,99 @@
+// rdpn-render end to end: bad input gives a clear message naming the file and a non-zero exit,
+// and leaves nothing that looks complete.
+#include <gtest/gtest.h>
+
+#include <array>
+#include <cstdio>
+#include <fstream>
+
+#include "render/object_db.h"
+#include "tests/render/test_meshes.h"
+#include "tests/render/test_paths.h"
+
+namespace rdpn {
+namespace {
+namespace fs = std::filesystem;
+
+struct Outcome {
+  int exit_code = -1;
+  std::string output;  // stdout and stderr
+};
+
+Outcome run(const std::string& arguments) {
+  const std::string command = test::render_binary().string() + " " + arguments + " 2>&1";
+  Outcome outcome;
+  FILE* pipe = ::popen(command.c_str(), "r");
+  std::array<char, 4096> buffer;
+  size_t n = 0;
+  while ((n = std::fread(buffer.data(), 1, buffer.size(), pipe)) > 0)
+    outcome.output.append(buffer.data(), n);
+  const int status = ::pclose(pipe);
+  outcome.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return outcome;
+}
+
+class Cli : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = test::fresh_temp_dir();
+    ObjectDb db;
+    db.add(test::make_model(1, test::make_box(60, 40, 30), 8));
+    db.add(test::make_model(2, test::make_box(30, 30, 90), 8));
+    db.save(dir_ / "models");
+  }
+  fs::path dir_;
+};
+
+TEST_F(Cli, ScenesRendersACompleteSplit) {
+  const Outcome outcome = run("scenes --models " + (dir_ / "models").string() + " --out " +
+                              (dir_ / "data").string() + " --scenes 1 --views 2 --objects 2");
+  ASSERT_EQ(outcome.exit_code, 0) << outcome.output;
+  const fs::path scene = dir_ / "data" / "train_synt" / "000000";
+  for (const char* file : {"scene_gt.json", "scene_camera.json", "scene_gt_info.json",
+                           "rgb/000001.png", "depth/000001.png", "mask/000001_000001.png",
+                           "mask_visib/000000_000000.png", "labels/000000.exr"}) {
+    EXPECT_TRUE(fs::exists(scene / file)) << file;
+  }
+  EXPECT_TRUE(fs::exists(dir_ / "data" / "camera.json"));
+  for (const auto& entry : fs::recursive_directory_iterator(dir_ / "data")) {
+    EXPECT_EQ(entry.path().filename().string().rfind(".tmp-", 0), std::string::npos)
+        << "temporary left behind: " << entry.path();
+  }
+}
+
+TEST_F(Cli, MissingModelsFolderIsAClearError) {
+  const fs::path missing = dir_ / "no-such-models";
+  const Outcome outcome =
+      run("scenes --models " + missing.string() + " --out " + (dir_ / "data").string());
+  EXPECT_NE(outcome.exit_code, 0);
+  EXPECT_NE(outcome.output.find("no-such-models"), std::string::npos) << outcome.output;
+  EXPECT_FALSE(fs::exists(dir_ / "data" / "train_synt" / "000000"));
+}
+
+TEST_F(Cli, MalformedModelsInfoIsAClearError) {
+  std::ofstream(dir_ / "models" / "models_info.json") << "{\"1\": {\"diameter\": 3,";
+  const Outcome outcome =
+      run("scenes --models " + (dir_ / "models").string() + " --out " + (dir_ / "data").string());
+  EXPECT_NE(outcome.exit_code, 0);
+  EXPECT_NE(outcome.output.find("models_info.json"), std::string::npos) << outcome.output;
+  EXPECT_NE(outcome.output.find("expected"), std::string::npos) << outcome.output;
+}
+
+TEST_F(Cli, UnwritableOutputIsAClearError) {
+  std::ofstream(dir_ / "a-file") << "not a folder";
+  const Outcome outcome = run("scenes --models " + (dir_ / "models").string() + " --out " +
+                              (dir_ / "a-file" / "data").string());
+  EXPECT_NE(outcome.exit_code, 0);
+  EXPECT_NE(outcome.output.find("a-file"), std::string::npos) << outcome.output;
+}
+
+TEST_F(Cli, UnknownObjectIdIsAClearError) {
+  const Outcome outcome = run("scenes --models " + (dir_ / "models").string() + " --out " +
+                              (dir_ / "data").string() + " --obj-ids 1 7");
+  EXPECT_NE(outcome.exit_code, 0);
+  EXPECT_NE(outcome.output.find("7"), std::string::npos) << outcome.output;
+  EXPECT_FALSE(fs::exists(dir_ / "data" / "train_synt" / "000000"));
+}
+
+}  // namespace
+}  // namespace rdpn

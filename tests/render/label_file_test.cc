@@ -1,0 +1,352 @@
+#include "render/label_file.h"
+
+#include <gtest/gtest.h>
+
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <functional>
+#include <limits>
+#include <map>
+#include <random>
+#include <string>
+
+#include "render/atomic_file.h"
+#include "render/error.h"
+#include "tests/render/test_paths.h"
+
+// The OpenEXR headers need their own include folders (the OpenEXR::OpenEXR target's); when the
+// test target has them, the file is also checked with a plain Imf::InputFile.
+#if __has_include(<ImfInputFile.h>) && __has_include(<ImathBox.h>)
+#include <ImfChannelList.h>
+#include <ImfFrameBuffer.h>
+#include <ImfHeader.h>
+#include <ImfInputFile.h>
+#define RDPN_TEST_HAVE_IMF 1
+#endif
+
+namespace rdpn {
+namespace {
+namespace fs = std::filesystem;
+
+template <typename Body>
+std::string error_message(Body&& body) {
+  try {
+    body();
+  } catch (const Error& error) {
+    return error.what();
+  }
+  ADD_FAILURE() << "expected rdpn::Error";
+  return "";
+}
+
+bool contains(const std::string& text, const std::string& part) {
+  return text.find(part) != std::string::npos;
+}
+
+void write_bytes(const fs::path& file, const std::string& bytes) {
+  std::ofstream out(file, std::ios::binary);
+  out << bytes;
+}
+
+/// A label image with every kind of value: a disc of instance 1, a box of instance 2, random
+/// floats including negative zero, tiny, huge and negative values, uints up to 2^32 - 1.
+LabelImage sample_labels(int width, int height, unsigned seed) {
+  LabelImage labels;
+  labels.resize(width, height);
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<float> coordinate(-150.0f, 150.0f);
+  for (int v = 0; v < height; ++v) {
+    for (int u = 0; u < width; ++u) {
+      const size_t i = static_cast<size_t>(v) * width + u;
+      const bool disc = (u - width / 3) * (u - width / 3) + (v - height / 2) * (v - height / 2) <
+                        (height / 4) * (height / 4);
+      const bool box = u > width / 2 && u < width - 5 && v > 3 && v < height / 2;
+      if (!disc && !box) continue;
+      labels.instance[i] = disc ? 1 : 2;
+      labels.depth_mm[i] = 800.0f + coordinate(rng);
+      labels.obj_x[i] = coordinate(rng);
+      labels.obj_y[i] = coordinate(rng);
+      labels.obj_z[i] = coordinate(rng);
+      labels.region[i] = 1 + static_cast<uint32_t>(rng() % 32);
+      labels.res_x[i] = coordinate(rng) / 10;
+      labels.res_y[i] = coordinate(rng) / 10;
+      labels.res_z[i] = coordinate(rng) / 10;
+    }
+  }
+  labels.obj_x[0] = -0.0f;
+  labels.obj_y[0] = std::numeric_limits<float>::denorm_min();
+  labels.obj_z[0] = std::numeric_limits<float>::max();
+  labels.res_x[0] = -std::numeric_limits<float>::max();
+  labels.instance[1] = std::numeric_limits<uint32_t>::max();
+  labels.region[1] = 0x80000001u;
+  return labels;
+}
+
+template <typename T>
+bool bitwise_equal(const std::vector<T>& a, const std::vector<T>& b) {
+  return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(T)) == 0;
+}
+
+void expect_equal_labels(const LabelImage& a, const LabelImage& b) {
+  EXPECT_EQ(a.width, b.width);
+  EXPECT_EQ(a.height, b.height);
+  EXPECT_TRUE(bitwise_equal(a.instance, b.instance));
+  EXPECT_TRUE(bitwise_equal(a.depth_mm, b.depth_mm));
+  EXPECT_TRUE(bitwise_equal(a.obj_x, b.obj_x));
+  EXPECT_TRUE(bitwise_equal(a.obj_y, b.obj_y));
+  EXPECT_TRUE(bitwise_equal(a.obj_z, b.obj_z));
+  EXPECT_TRUE(bitwise_equal(a.region, b.region));
+  EXPECT_TRUE(bitwise_equal(a.res_x, b.res_x));
+  EXPECT_TRUE(bitwise_equal(a.res_y, b.res_y));
+  EXPECT_TRUE(bitwise_equal(a.res_z, b.res_z));
+}
+
+// --- a reader of the OpenEXR header, independent of the OpenEXR library -------------------
+
+struct ExrHeader {
+  std::map<std::string, std::string> attribute_types;  // name -> type name
+  std::map<std::string, int> channel_types;            // name -> 0 UINT, 1 HALF, 2 FLOAT
+  int compression = -1;                                // 3 = ZIP_COMPRESSION
+  int line_order = -1;                                 // 0 = INCREASING_Y
+  int version_flags = -1;                              // bit 9 (0x200) = tiled
+  size_t channels_offset = 0;                          // where the channel list starts
+};
+
+int32_t read_int32(const std::string& bytes, size_t at) {
+  int32_t value = 0;
+  std::memcpy(&value, bytes.data() + at, 4);  // little-endian, as the files and this machine
+  return value;
+}
+
+/// Parses the header of a single-part scanline EXR (openexr.com's file layout).
+ExrHeader parse_exr_header(const std::string& bytes) {
+  ExrHeader header;
+  EXPECT_GE(bytes.size(), 8u);
+  EXPECT_EQ(read_int32(bytes, 0), 20000630);  // magic number
+  header.version_flags = read_int32(bytes, 4) & ~0xff;
+  EXPECT_EQ(read_int32(bytes, 4) & 0xff, 2);
+  size_t at = 8;
+  auto read_string = [&](size_t& position) {
+    const std::string s(bytes.c_str() + position);
+    position += s.size() + 1;
+    return s;
+  };
+  while (at < bytes.size() && bytes[at] != '\0') {
+    const std::string name = read_string(at);
+    const std::string type = read_string(at);
+    const int32_t size = read_int32(bytes, at);
+    at += 4;
+    header.attribute_types[name] = type;
+    if (name == "channels") {
+      header.channels_offset = at;
+      size_t c = at;
+      while (bytes[c] != '\0') {
+        const std::string channel = read_string(c);
+        header.channel_types[channel] = read_int32(bytes, c);
+        c += 16;  // pixel type, pLinear + 3 reserved, xSampling, ySampling
+      }
+    } else if (name == "compression") {
+      header.compression = static_cast<unsigned char>(bytes[at]);
+    } else if (name == "lineOrder") {
+      header.line_order = static_cast<unsigned char>(bytes[at]);
+    }
+    at += static_cast<size_t>(size);
+  }
+  return header;
+}
+
+// --- tests ---------------------------------------------------------------------------------
+
+TEST(LabelFileImage, ResizeZeroFills) {
+  LabelImage labels = sample_labels(8, 6, 1);
+  labels.resize(5, 4);
+  EXPECT_EQ(labels.pixel_count(), 20u);
+  for (const auto* map : {&labels.instance, &labels.region}) {
+    EXPECT_EQ(*map, std::vector<uint32_t>(20, 0));
+  }
+  for (const auto* map : {&labels.depth_mm, &labels.obj_x, &labels.obj_y, &labels.obj_z,
+                          &labels.res_x, &labels.res_y, &labels.res_z}) {
+    EXPECT_EQ(*map, std::vector<float>(20, 0.0f));
+  }
+}
+
+TEST(LabelFileRoundTrip, IsBitExact) {
+  const fs::path file = test::fresh_temp_dir() / "000003.exr";
+  const LabelImage labels = sample_labels(64, 48, 3);
+  write_label_exr(file, labels);
+  EXPECT_FALSE(fs::exists(temporary_path_for(file)));
+  expect_equal_labels(read_label_exr(file), labels);
+  expect_equal_labels(read_label_exr(file, 64, 48), labels);
+}
+
+TEST(LabelFileRoundTrip, OddSizesAndOnePixel) {
+  const fs::path dir = test::fresh_temp_dir();
+  for (const auto& [w, h] : {std::pair{1, 1}, std::pair{3, 7}, std::pair{641, 2}}) {
+    const LabelImage labels = sample_labels(w, h, 5);
+    write_label_exr(dir / "l.exr", labels);
+    expect_equal_labels(read_label_exr(dir / "l.exr"), labels);
+  }
+}
+
+TEST(LabelFileFormat, HeaderHasTheDocumentedChannelsAndNoTimeStamps) {
+  const fs::path file = test::fresh_temp_dir() / "000000.exr";
+  write_label_exr(file, sample_labels(32, 24, 4));
+  const ExrHeader header = parse_exr_header(read_file(file));
+  const std::map<std::string, int> expected_channels{
+      {"instance", 0}, {"depth", 2},      {"obj.X", 2},      {"obj.Y", 2},     {"obj.Z", 2},
+      {"region", 0},   {"residual.X", 2}, {"residual.Y", 2}, {"residual.Z", 2}};
+  EXPECT_EQ(header.channel_types, expected_channels);
+  EXPECT_EQ(header.compression, 3);  // ZIP_COMPRESSION
+  EXPECT_EQ(header.line_order, 0);   // INCREASING_Y
+  EXPECT_EQ(header.version_flags & 0x200, 0) << "scanline, not tiled";
+  // Only the attributes every EXR must have: nothing that changes from run to run (capDate,
+  // utcOffset, owner, ...).
+  std::vector<std::string> names;
+  for (const auto& item : header.attribute_types) names.push_back(item.first);
+  EXPECT_EQ(names, (std::vector<std::string>{"channels", "compression", "dataWindow",
+                                             "displayWindow", "lineOrder", "pixelAspectRatio",
+                                             "screenWindowCenter", "screenWindowWidth"}));
+}
+
+#ifdef RDPN_TEST_HAVE_IMF
+TEST(LabelFileFormat, PlainImfInputFileReadsTheChannels) {
+  const fs::path file = test::fresh_temp_dir() / "000001.exr";
+  const LabelImage labels = sample_labels(40, 30, 6);
+  write_label_exr(file, labels);
+  Imf::InputFile in(file.c_str());
+  const Imf::Header& header = in.header();
+  EXPECT_EQ(header.compression(), Imf::ZIP_COMPRESSION);
+  EXPECT_EQ(header.lineOrder(), Imf::INCREASING_Y);
+  EXPECT_EQ(header.dataWindow().max.x, 39);
+  EXPECT_EQ(header.dataWindow().max.y, 29);
+  const std::map<std::string, Imf::PixelType> expected{
+      {"instance", Imf::UINT},    {"depth", Imf::FLOAT},      {"obj.X", Imf::FLOAT},
+      {"obj.Y", Imf::FLOAT},      {"obj.Z", Imf::FLOAT},      {"region", Imf::UINT},
+      {"residual.X", Imf::FLOAT}, {"residual.Y", Imf::FLOAT}, {"residual.Z", Imf::FLOAT}};
+  std::map<std::string, Imf::PixelType> found;
+  for (auto it = header.channels().begin(); it != header.channels().end(); ++it) {
+    found[it.name()] = it.channel().type;
+  }
+  EXPECT_EQ(found, expected);
+  std::vector<uint32_t> instance(labels.pixel_count());
+  std::vector<float> obj_y(labels.pixel_count());
+  Imf::FrameBuffer buffer;
+  buffer.insert("instance",
+                Imf::Slice(Imf::UINT, reinterpret_cast<char*>(instance.data()), 4, 4 * 40));
+  buffer.insert("obj.Y", Imf::Slice(Imf::FLOAT, reinterpret_cast<char*>(obj_y.data()), 4, 4 * 40));
+  in.setFrameBuffer(buffer);
+  in.readPixels(0, 29);
+  EXPECT_TRUE(bitwise_equal(instance, labels.instance));
+  EXPECT_TRUE(bitwise_equal(obj_y, labels.obj_y));
+}
+#endif
+
+TEST(LabelFileFormat, IdenticalInputGivesIdenticalBytes) {
+  const fs::path dir = test::fresh_temp_dir();
+  const LabelImage labels = sample_labels(128, 96, 8);
+  write_label_exr(dir / "a.exr", labels);
+  write_label_exr(dir / "b.exr", sample_labels(128, 96, 8));
+  const std::string first = read_file(dir / "a.exr");
+  EXPECT_EQ(first, read_file(dir / "b.exr"));
+  write_label_exr(dir / "a.exr", labels);  // overwrite in place
+  EXPECT_EQ(first, read_file(dir / "a.exr"));
+  write_label_exr(dir / "c.exr", sample_labels(128, 96, 9));
+  EXPECT_NE(first, read_file(dir / "c.exr"));
+}
+
+TEST(LabelFileErrors, MissingFile) {
+  const fs::path file = test::fresh_temp_dir() / "absent.exr";
+  const std::string message = error_message([&] { read_label_exr(file); });
+  EXPECT_TRUE(contains(message, file.string())) << message;
+  EXPECT_TRUE(contains(message, "no such file")) << message;
+}
+
+TEST(LabelFileErrors, NotAnExrFile) {
+  const fs::path file = test::fresh_temp_dir() / "text.exr";
+  write_bytes(file, "this is not an OpenEXR image\n");
+  const std::string message = error_message([&] { read_label_exr(file); });
+  EXPECT_TRUE(contains(message, file.string())) << message;
+  EXPECT_TRUE(contains(message, "OpenEXR")) << message;
+}
+
+TEST(LabelFileErrors, TruncatedFile) {
+  const fs::path file = test::fresh_temp_dir() / "cut.exr";
+  write_label_exr(file, sample_labels(64, 48, 10));
+  const std::string bytes = read_file(file);
+  write_bytes(file, bytes.substr(0, bytes.size() / 2));
+  const std::string message = error_message([&] { read_label_exr(file); });
+  EXPECT_TRUE(contains(message, file.string())) << message;
+}
+
+/// Writes a label file and edits the channel list in place: `edit(bytes, offset of the channel
+/// name)`.
+fs::path edited_label_file(const std::string& channel,
+                           const std::function<void(std::string&, size_t)>& edit) {
+  const fs::path file = test::fresh_temp_dir() / "edited.exr";
+  write_label_exr(file, sample_labels(16, 12, 11));
+  std::string bytes = read_file(file);
+  const ExrHeader header = parse_exr_header(bytes);
+  const size_t at = bytes.find(std::string(channel) + '\0', header.channels_offset);
+  EXPECT_NE(at, std::string::npos);
+  edit(bytes, at);
+  write_bytes(file, bytes);
+  return file;
+}
+
+TEST(LabelFileErrors, WrongChannelType) {
+  // "depth" stored as HALF (pixel type 1) instead of FLOAT.
+  const fs::path file =
+      edited_label_file("depth", [](std::string& bytes, size_t at) { bytes[at + 6] = 1; });
+  EXPECT_EQ(error_message([&] { read_label_exr(file); }),
+            file.string() + ": channel \"depth\": expected pixel type FLOAT, found HALF");
+  // "region" stored as FLOAT instead of UINT.
+  const fs::path file2 =
+      edited_label_file("region", [](std::string& bytes, size_t at) { bytes[at + 7] = 2; });
+  EXPECT_EQ(error_message([&] { read_label_exr(file2); }),
+            file2.string() + ": channel \"region\": expected pixel type UINT, found FLOAT");
+}
+
+TEST(LabelFileErrors, MissingChannel) {
+  // "obj.Y" renamed to "obj.W".
+  const fs::path file =
+      edited_label_file("obj.Y", [](std::string& bytes, size_t at) { bytes[at + 4] = 'W'; });
+  EXPECT_EQ(error_message([&] { read_label_exr(file); }),
+            file.string() + ": channel \"obj.Y\": expected a FLOAT channel, found missing");
+}
+
+TEST(LabelFileErrors, WrongSize) {
+  const fs::path file = test::fresh_temp_dir() / "000004.exr";
+  write_label_exr(file, sample_labels(16, 12, 12));
+  EXPECT_EQ(error_message([&] { read_label_exr(file, 640, 480); }),
+            file.string() + ": size: expected 640 x 480, found 16 x 12");
+}
+
+TEST(LabelFileErrors, UnwritableFolderLeavesNothing) {
+  const fs::path dir = test::fresh_temp_dir();
+  write_bytes(dir / "regular_file", "not a folder");
+  const fs::path file = dir / "regular_file" / "000000.exr";
+  const std::string message = error_message([&] { write_label_exr(file, sample_labels(8, 8, 1)); });
+  EXPECT_TRUE(contains(message, file.string())) << message;
+  EXPECT_FALSE(fs::exists(file));
+  EXPECT_FALSE(fs::exists(temporary_path_for(file)));
+
+  // A missing folder: same error, nothing created.
+  const fs::path missing = dir / "no_such_folder" / "000000.exr";
+  EXPECT_TRUE(contains(error_message([&] { write_label_exr(missing, sample_labels(8, 8, 1)); }),
+                       missing.string()));
+  EXPECT_FALSE(fs::exists(dir / "no_such_folder"));
+  EXPECT_EQ(std::distance(fs::directory_iterator(dir), fs::directory_iterator()), 1);
+}
+
+TEST(LabelFileErrors, MismatchedMapsAreAnInternalError) {
+  LabelImage labels = sample_labels(8, 8, 1);
+  labels.obj_z.pop_back();
+  const fs::path file = test::fresh_temp_dir() / "bad.exr";
+  EXPECT_THROW(write_label_exr(file, labels), InternalError);
+  EXPECT_FALSE(fs::exists(file));
+  EXPECT_FALSE(fs::exists(temporary_path_for(file)));
+}
+
+}  // namespace
+}  // namespace rdpn

@@ -334,10 +334,12 @@ void check_gt_info(const VerifyFrame& f, const VerifyOptions& o, Tallies& t) {
 }
 
 // Check 6: the stored labels against the labels rendered at the GT poses.
-void check_rendered(const VerifyFrame& f, const VerifyOptions& o, Tallies& t) {
+void check_rendered(const VerifyFrame& f, const ObjectDb& db, const VerifyOptions& o, Tallies& t) {
   const LabelImage& s = f.stored;
   const LabelImage& r = f.rendered.labels;
   const size_t n_gt = f.gt.size();
+  std::vector<const AnchorSet*> anchors;
+  for (const GtInstance& g : f.gt) anchors.push_back(&db.at(g.obj_id).anchors);
   int64_t differ = 0;
   int first_u = -1, first_v = -1;
   std::vector<PixelStats> stats(n_gt);
@@ -352,7 +354,13 @@ void check_rendered(const VerifyFrame& f, const VerifyOptions& o, Tallies& t) {
       }
       if (id == 0) continue;
       const size_t g = id - 1;
-      const bool region_ok = s.region[i] == r.region[i];
+      // A stored region that ties with the rendered one (same anchor distance) is as good.
+      bool region_ok = s.region[i] == r.region[i];
+      if (!region_ok && s.region[i] >= 1 && static_cast<int>(s.region[i]) <= anchors[g]->size()) {
+        const Eigen::Vector3f obj(r.obj_x[i], r.obj_y[i], r.obj_z[i]);
+        region_ok = squared_distance(obj, (*anchors[g])[static_cast<int>(s.region[i]) - 1]) ==
+                    squared_distance(obj, (*anchors[g])[static_cast<int>(r.region[i]) - 1]);
+      }
       if (!region_ok) ++region_differ[g];
       const double error =
           std::max({std::sqrt(double(squared_distance({s.obj_x[i], s.obj_y[i], s.obj_z[i]},
@@ -442,7 +450,7 @@ Tallies check_frame(const VerifyFrame& f, const ObjectDb& db, const VerifyOption
   check_stored_labels(f, db, o, t);
   check_masks(f, o, t);
   check_gt_info(f, o, t);
-  check_rendered(f, o, t);
+  check_rendered(f, db, o, t);
   check_camera(f, o, t);
   return t;
 }

@@ -383,6 +383,28 @@ def make_can():
     return mesh
 
 
+def subdivide(mesh, levels):
+    """Splits every triangle into four, `levels` times, sharing each edge's midpoint between the
+    triangles of that edge (so closed surfaces stay closed). Gives flat-faced models enough
+    vertices for farthest-point anchors (K up to 256) without changing their shape."""
+    for _ in range(levels):
+        faces, mesh.faces, mids = mesh.faces, [], {}
+
+        def mid(a, b):
+            key = (min(a, b), max(a, b))
+            if key not in mids:
+                (pa, na, ca), (pb, nb, cb) = mesh.verts[a], mesh.verts[b]
+                pos = tuple(0.5 * (x + y) for x, y in zip(pa, pb))
+                col = tuple((x + y) // 2 for x, y in zip(ca, cb))
+                mids[key] = mesh.vert(None, pos, add(na, nb), col)
+            return mids[key]
+
+        for a, b, c in faces:
+            ab, bc, ca = mid(a, b), mid(b, c), mid(c, a)
+            mesh.faces.extend([(a, ab, ca), (ab, b, bc), (ca, bc, c), (ab, bc, ca)])
+    return mesh
+
+
 def make_box():
     mesh = Mesh("box")
     hx, hy, hz = 80.0, 45.0, 25.0
@@ -405,7 +427,7 @@ def make_box():
             p[u], p[v] = su * h[u], sv * h[v]
             pts.append(tuple(p))
         flat_polygon(mesh, pts, normal, col)
-    return mesh
+    return subdivide(mesh, 4)
 
 
 def make_mug():
@@ -550,7 +572,7 @@ def make_bracket():
         for t in range(ms):
             mesh.tri(rids[k], side[t], side[t + 1])
         mesh.tri(rids[k], rids[(k + 1) % 4], side[ms])
-    return mesh
+    return subdivide(mesh, 2)
 
 
 def make_pyramid():
@@ -565,7 +587,7 @@ def make_pyramid():
         a, b = base[k], base[(k + 1) % len(base)]
         nrm = normalize(cross(sub(b, a), sub(apex, a)))
         flat_polygon(mesh, [a, b, apex], nrm, cols[k])
-    return mesh
+    return subdivide(mesh, 4)
 
 
 OBJECTS = [make_can, make_box, make_mug, make_bracket, make_pyramid]

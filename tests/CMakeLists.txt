@@ -26,7 +26,7 @@ target_compile_definitions(rdpn_render_tests PRIVATE
   RDPN_SHARED_DIR="${RDPN_SHARED_DIR}"
   RDPN_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   RDPN_RENDER_BINARY="$<TARGET_FILE:rdpn-render>")
-target_link_libraries(rdpn_render_tests PRIVATE rdpn_render GTest::gtest GTest::gtest_main TBB::tbb)
+target_link_libraries(rdpn_render_tests PRIVATE rdpn_render GTest::gtest GTest::gtest_main TBB::tbb OpenEXR::OpenEXR)
 add_dependencies(rdpn_render_tests rdpn-render)
 gtest_discover_tests(rdpn_render_tests DISCOVERY_TIMEOUT 60)
 

@@ -9,6 +9,7 @@
 #include <cstdlib>
 #include <fstream>
 #include <functional>
+#include <limits>
 #include <opencv2/core.hpp>
 #include <string>
 
@@ -66,10 +67,10 @@ TriangleMesh grid_box(const Eigen::Vector3f& size_mm, int n) {
   return mesh;
 }
 
-ObjectModel make_model(int obj_id, const Eigen::Vector3f& size_mm) {
+ObjectModel make_model(int obj_id, const Eigen::Vector3f& size_mm, int grid) {
   ObjectModel model;
   model.obj_id = obj_id;
-  model.mesh = grid_box(size_mm, 3);
+  model.mesh = grid_box(size_mm, grid);
   model.info = compute_model_info(model.mesh);
   model.anchors =
       AnchorSet(farthest_point_anchors(model.mesh.vertices_mm, Eigen::Vector3f::Zero(), kAnchors));
@@ -104,8 +105,8 @@ fs::path make_dataset(const fs::path& root) {
   const fs::path dataset = root / "dataset";
   {
     ObjectDb db;
-    db.add(make_model(1, {50, 50, 50}));
-    db.add(make_model(2, {80, 40, 30}));
+    db.add(make_model(1, {50, 50, 50}, 1));  // anchors: its 8 corners
+    db.add(make_model(2, {80, 40, 30}, 3));
     db.save(dataset / "models");
   }
   const ObjectDb db = ObjectDb::load(dataset / "models");
@@ -330,6 +331,60 @@ TEST(VerifyTest, RegionLabelsOffByOneAreCaught) {
   });
   expect_caught(result, "2");
   EXPECT_EQ(row(result, "2").failures, 6);
+}
+
+TEST(VerifyTest, RegionOfAnExactTieIsAccepted) {
+  // On the cube (obj 1) the anchors are its corners: a point with x = 0 is exactly as far from
+  // (25, y, z) as from (-25, y, z). Label one pixel with the higher-index anchor of such a tie
+  // (AnchorSet::nearest picks the lower), and another with a wrong, non-tied region.
+  const VerifyResult result = verify_broken([](const fs::path& d) {
+    const ObjectDb db = ObjectDb::load(d / "models");
+    const AnchorSet& anchors = db.at(1).anchors;
+    const ScenePaths paths = scene0(d);
+    LabelImage labels = read_label_exr(paths.labels(0));
+    int edited = 0;
+    for (size_t i = 0; i < labels.pixel_count() && edited < 2; ++i) {
+      if (labels.instance[i] != 1) continue;
+      const Eigen::Vector3f obj(0.f, labels.obj_y[i], labels.obj_z[i]);
+      std::vector<int> tied;
+      float best = std::numeric_limits<float>::infinity();
+      for (int a = 0; a < anchors.size(); ++a) {
+        const Eigen::Vector3f diff = obj - anchors[a];
+        const float d2 = (diff.x() * diff.x() + diff.y() * diff.y()) + diff.z() * diff.z();
+        if (d2 < best) tied.clear(), best = d2;
+        if (d2 == best) tied.push_back(a);
+      }
+      if (tied.size() < 2) continue;
+      ASSERT_EQ(anchors.nearest(obj), tied.front());
+      // edited 0: the other anchor of the tie (fine); edited 1: the farthest anchor (wrong).
+      int region = tied.back();
+      if (edited == 1) {
+        float farthest = -1;
+        for (int a = 0; a < anchors.size(); ++a) {
+          if ((obj - anchors[a]).squaredNorm() > farthest) {
+            farthest = (obj - anchors[a]).squaredNorm();
+            region = a;
+          }
+        }
+      }
+      const Eigen::Vector3f residual = obj - anchors[region];
+      labels.obj_x[i] = obj.x();
+      labels.region[i] = static_cast<uint32_t>(region) + 1;
+      labels.res_x[i] = residual.x();
+      labels.res_y[i] = residual.y();
+      labels.res_z[i] = residual.z();
+      ++edited;
+      i += 200;  // the second edit in another part of the object
+    }
+    ASSERT_EQ(edited, 2);
+    write_label_exr(paths.labels(0), labels);
+  });
+  const CheckRow& region = row(result, "2");
+  EXPECT_EQ(region.failures, 1) << format_verify_table(result);
+  ASSERT_EQ(region.examples.size(), 1u);
+  EXPECT_NE(region.examples[0].find("1 of "), std::string::npos) << region.examples[0];
+  EXPECT_EQ(row(result, "1").failures, 0);   // both decode
+  EXPECT_EQ(row(result, "3a").failures, 1);  // the moved points are off the depth ray
 }
 
 TEST(VerifyTest, MissingFilesAreUnusableInput) {

@@ -16,10 +16,29 @@ LabelRenderer::LabelRenderer(const ObjectDb& db) : db_(db) {
   }
 }
 
+int LabelRenderer::add_extra_mesh(TriangleMesh mesh) {
+  caster_mesh_of_extra_.push_back(caster_.add_mesh(mesh));
+  extra_meshes_.push_back(std::move(mesh));
+  return static_cast<int>(extra_meshes_.size()) - 1;
+}
+
+FrameScene LabelRenderer::frame_scene(const std::vector<GtInstance>& instances,
+                                      const std::vector<ExtraInstance>& extras) const {
+  return FrameScene(caster_, mesh_instances(instances, extras));
+}
+
+const TriangleMesh& LabelRenderer::mesh_at(int index, const std::vector<GtInstance>& instances,
+                                           const std::vector<ExtraInstance>& extras) const {
+  const int count = static_cast<int>(instances.size());
+  if (index < count) return db_.at(instances[index].obj_id).mesh;
+  RDPN_CHECK(index - count < static_cast<int>(extras.size())) << "scene index " << index;
+  return extra_meshes_.at(extras[index - count].mesh);
+}
+
 std::vector<MeshInstance> LabelRenderer::mesh_instances(
-    const std::vector<GtInstance>& instances) const {
+    const std::vector<GtInstance>& instances, const std::vector<ExtraInstance>& extras) const {
   std::vector<MeshInstance> meshes;
-  meshes.reserve(instances.size());
+  meshes.reserve(instances.size() + extras.size());
   for (const GtInstance& instance : instances) {
     const auto found = mesh_of_obj_.find(instance.obj_id);
     if (found == mesh_of_obj_.end()) {
@@ -27,6 +46,11 @@ std::vector<MeshInstance> LabelRenderer::mesh_instances(
                         std::to_string(instance.obj_id));
     }
     meshes.push_back({found->second, instance.cam_from_obj});
+  }
+  for (const ExtraInstance& extra : extras) {
+    RDPN_CHECK(extra.mesh >= 0 && extra.mesh < static_cast<int>(caster_mesh_of_extra_.size()))
+        << "extra mesh handle " << extra.mesh;
+    meshes.push_back({caster_mesh_of_extra_[extra.mesh], extra.cam_from_obj, extra.scale});
   }
   return meshes;
 }
@@ -75,8 +99,8 @@ void fill_label_rows(const std::vector<const ObjectModel*>& models, const std::v
       const RayHit& hit = hits[index];
       if (!hit.hit()) continue;
       labels.depth_mm[index] = hit.depth_mm;
+      if (hit.instance >= static_cast<int>(models.size())) continue;  // extra geometry
       const ObjectModel* model = models[hit.instance];
-      if (!model) continue;  // geometry that is not a ground-truth object
       const auto& face = model->mesh.faces[hit.triangle];
       const Eigen::Vector3f& a = model->mesh.vertices_mm[face[0]];
       const Eigen::Vector3f& b = model->mesh.vertices_mm[face[1]];
@@ -150,8 +174,9 @@ AmodalSilhouette amodal_silhouette(const FrameScene& alone, const Intrinsics& ca
 
 std::vector<RayHit> LabelRenderer::trace_primary(const Intrinsics& camera,
                                                  const std::vector<GtInstance>& instances,
-                                                 TraceMode mode) const {
-  const FrameScene scene(caster_, mesh_instances(instances));
+                                                 TraceMode mode,
+                                                 const std::vector<ExtraInstance>& extras) const {
+  const FrameScene scene = frame_scene(instances, extras);
   std::vector<RayHit> hits(static_cast<size_t>(camera.width) * camera.height);
   scene.trace(camera, {0, 0, camera.width, camera.height}, hits.data(), nullptr, mode);
   return hits;
@@ -159,14 +184,15 @@ std::vector<RayHit> LabelRenderer::trace_primary(const Intrinsics& camera,
 
 RenderedFrame LabelRenderer::render(const Intrinsics& camera,
                                     const std::vector<GtInstance>& instances,
-                                    const LabelPassOptions& options) const {
+                                    const LabelPassOptions& options,
+                                    const std::vector<ExtraInstance>& extras) const {
   if (camera.width <= 0 || camera.height <= 0) {
     throw_input_error("camera", "width, height", "positive image size",
                       std::to_string(camera.width) + " x " + std::to_string(camera.height));
   }
-  const std::vector<MeshInstance> meshes = mesh_instances(instances);
+  const std::vector<MeshInstance> meshes = mesh_instances(instances, extras);
   RenderedFrame frame;
-  frame.hits = trace_primary(camera, instances, options.trace_mode);
+  frame.hits = trace_primary(camera, instances, options.trace_mode, extras);
   frame.labels.resize(camera.width, camera.height);
 
   std::vector<const ObjectModel*> models;

@@ -32,6 +32,10 @@ struct RenderedFrame {
   std::vector<AmodalSilhouette> amodal;  // one per instance, in instance order (empty if off)
 };
 
+/// Geometry that is not ground truth (floor, walls, distractors): it occludes and has depth but
+/// carries no labels (instance 0) and no gt_info. `mesh` is a handle from add_extra_mesh.
+using ExtraInstance = MeshInstance;
+
 struct LabelPassOptions {
   bool amodal = true;  // also compute amodal silhouettes
   TraceMode trace_mode = TraceMode::kPacket16;
@@ -42,25 +46,45 @@ class LabelRenderer {
   /// Builds one BVH per model of `db` (kept by reference: it must outlive the renderer).
   explicit LabelRenderer(const ObjectDb& db);
 
+  /// Registers a mesh for extra (non-ground-truth) geometry; returns its handle for
+  /// ExtraInstance::mesh. Not thread-safe: register everything before rendering.
+  int add_extra_mesh(TriangleMesh mesh);
+  const TriangleMesh& extra_mesh(int handle) const { return extra_meshes_.at(handle); }
+
   /// Renders the labels of a frame: `instances` are the frame's ground truth (scene_gt.json),
-  /// their index + 1 is the instance id in the maps. Thread-safe; parallel inside.
+  /// their index + 1 is the instance id in the maps. Hits on `extras` have index
+  /// instances.size() + j in RenderedFrame::hits, depth in the labels and instance 0.
+  /// Thread-safe; parallel inside.
   RenderedFrame render(const Intrinsics& camera, const std::vector<GtInstance>& instances,
-                       const LabelPassOptions& options = {}) const;
+                       const LabelPassOptions& options = {},
+                       const std::vector<ExtraInstance>& extras = {}) const;
 
   /// The bare primary-ray pass over the same scene (hits only, no labels): the floor that the
   /// label pass is measured against.
   std::vector<RayHit> trace_primary(const Intrinsics& camera,
                                     const std::vector<GtInstance>& instances,
-                                    TraceMode mode = TraceMode::kPacket16) const;
+                                    TraceMode mode = TraceMode::kPacket16,
+                                    const std::vector<ExtraInstance>& extras = {}) const;
+
+  /// The frame's Embree scene: instances first (index i), then extras (index n + j).
+  FrameScene frame_scene(const std::vector<GtInstance>& instances,
+                         const std::vector<ExtraInstance>& extras = {}) const;
+  /// Mesh of scene index `index` (as in RayHit::instance) of a frame built as above.
+  const TriangleMesh& mesh_at(int index, const std::vector<GtInstance>& instances,
+                              const std::vector<ExtraInstance>& extras) const;
 
   const ObjectDb& db() const { return db_; }
   const RayCaster& caster() const { return caster_; }
-  std::vector<MeshInstance> mesh_instances(const std::vector<GtInstance>& instances) const;
+  /// Scene instances of a frame: ground truth first, then extras (caster mesh handles).
+  std::vector<MeshInstance> mesh_instances(const std::vector<GtInstance>& instances,
+                                           const std::vector<ExtraInstance>& extras = {}) const;
 
  private:
   const ObjectDb& db_;
   RayCaster caster_;
-  std::map<int, int> mesh_of_obj_;  // obj_id -> caster mesh handle
+  std::map<int, int> mesh_of_obj_;          // obj_id -> caster mesh handle
+  std::vector<TriangleMesh> extra_meshes_;  // by extra handle
+  std::vector<int> caster_mesh_of_extra_;   // extra handle -> caster mesh handle
 };
 
 /// Canvas rectangle of bop_toolkit's calc_gt_info: [-W, 2W) x [-H, 2H).

@@ -23,10 +23,13 @@ void throw_embree_error(void* /*user*/, RTCError code, const char* message) {
 
 constexpr unsigned kInvalidId = RTC_INVALID_GEOMETRY_ID;
 
-// Row-major 3x4 [R | t] in Embree's column-major float3x4 layout.
-void pose_to_embree(const Pose& pose, float out[12]) {
+// [R diag(scale) | t] in Embree's column-major float3x4 layout.
+void instance_to_embree(const MeshInstance& instance, float out[12]) {
+  const Pose& pose = instance.cam_from_obj;
   for (int col = 0; col < 3; ++col) {
-    for (int row = 0; row < 3; ++row) out[col * 3 + row] = static_cast<float>(pose.R(row, col));
+    for (int row = 0; row < 3; ++row) {
+      out[col * 3 + row] = static_cast<float>(pose.R(row, col) * instance.scale(col));
+    }
   }
   for (int row = 0; row < 3; ++row) out[9 + row] = static_cast<float>(pose.t_mm(row));
 }
@@ -94,12 +97,12 @@ struct FrameScene::Impl {
 
 namespace {
 
-void attach_instance(RTCDevice device, RTCScene top, RTCScene child, const Pose& pose,
+void attach_instance(RTCDevice device, RTCScene top, RTCScene child, const MeshInstance& placement,
                      unsigned id) {
   RTCGeometry instance = rtcNewGeometry(device, RTC_GEOMETRY_TYPE_INSTANCE);
   rtcSetGeometryInstancedScene(instance, child);
   float transform[12];
-  pose_to_embree(pose, transform);
+  instance_to_embree(placement, transform);
   rtcSetGeometryTransform(instance, 0, RTC_FORMAT_FLOAT3X4_COLUMN_MAJOR, transform);
   rtcCommitGeometry(instance);
   rtcAttachGeometryByID(top, instance, id);
@@ -113,7 +116,7 @@ RTCScene build_top_scene(RTCDevice device, const std::vector<RTCScene>& meshes,
     if (only >= 0 && static_cast<int>(i) != only) continue;
     const int mesh = instances[i].mesh;
     RDPN_CHECK(mesh >= 0 && mesh < static_cast<int>(meshes.size())) << "mesh " << mesh;
-    attach_instance(device, top, meshes[mesh], instances[i].cam_from_obj, static_cast<unsigned>(i));
+    attach_instance(device, top, meshes[mesh], instances[i], static_cast<unsigned>(i));
   }
   rtcCommitScene(top);
   return top;

@@ -56,10 +56,12 @@ class RayCaster {
   std::unique_ptr<Impl> impl_;
 };
 
-/// One placement of a mesh: X_cam = cam_from_obj * X_obj.
+/// One placement of a mesh: X_cam = R * (scale .* X_obj) + t, with (R, t) = cam_from_obj. The
+/// per-axis scale (default 1) lets one unit mesh serve floors, walls and procedural shapes.
 struct MeshInstance {
   int mesh = 0;
   Pose cam_from_obj;
+  Eigen::Vector3d scale = Eigen::Vector3d::Ones();
 };
 
 class FrameScene {

@@ -43,10 +43,17 @@ uint8_t encode(float linear) {
 
 cv::Mat shade_simple(const LabelRenderer& renderer, const Intrinsics& camera,
                      const std::vector<GtInstance>& instances, const std::vector<RayHit>& hits,
-                     uint64_t background_seed) {
+                     uint64_t background_seed, const std::vector<ExtraInstance>& extras) {
   cv::Mat image(camera.height, camera.width, CV_8UC3);
-  std::vector<const ObjectModel*> models;
-  for (const GtInstance& instance : instances) models.push_back(&renderer.db().at(instance.obj_id));
+  // Per scene index: its mesh and the matrix that takes object normals to the camera frame.
+  std::vector<const TriangleMesh*> meshes;
+  std::vector<Eigen::Matrix3f> normal_to_cam;
+  const std::vector<MeshInstance> placed = renderer.mesh_instances(instances, extras);
+  for (size_t i = 0; i < placed.size(); ++i) {
+    meshes.push_back(&renderer.mesh_at(static_cast<int>(i), instances, extras));
+    normal_to_cam.push_back(
+        (placed[i].cam_from_obj.R * placed[i].scale.cwiseInverse().asDiagonal()).cast<float>());
+  }
   Rng tint_rng(background_seed, 0);
   const Eigen::Vector3f tint(static_cast<float>(tint_rng.uniform(0.6, 1.0)),
                              static_cast<float>(tint_rng.uniform(0.6, 1.0)),
@@ -62,8 +69,7 @@ cv::Mat shade_simple(const LabelRenderer& renderer, const Intrinsics& camera,
         if (!hit.hit()) {
           rgb = background(background_seed, u, v, tint);
         } else {
-          const ObjectModel& model = *models[hit.instance];
-          const TriangleMesh& mesh = model.mesh;
+          const TriangleMesh& mesh = *meshes[hit.instance];
           const auto& face = mesh.faces[hit.triangle];
           const float w = 1.f - hit.bary_u - hit.bary_v;
           Eigen::Vector3f albedo(0.7f, 0.7f, 0.7f);
@@ -81,8 +87,7 @@ cv::Mat shade_simple(const LabelRenderer& renderer, const Intrinsics& camera,
             normal_obj = (mesh.vertices_mm[face[1]] - mesh.vertices_mm[face[0]])
                              .cross(mesh.vertices_mm[face[2]] - mesh.vertices_mm[face[0]]);
           }
-          const Eigen::Vector3f normal =
-              (instances[hit.instance].cam_from_obj.R.cast<float>() * normal_obj).normalized();
+          const Eigen::Vector3f normal = (normal_to_cam[hit.instance] * normal_obj).normalized();
           const Eigen::Vector3f view = -camera.ray_direction_z1(u, v).cast<float>().normalized();
           // Light both faces of thin parts: flip normals that face away from the viewer.
           const Eigen::Vector3f n = normal.dot(view) < 0 ? -normal : normal;

@@ -16,6 +16,6 @@ namespace rdpn {
 /// depends only on `background_seed`.
 cv::Mat shade_simple(const LabelRenderer& renderer, const Intrinsics& camera,
                      const std::vector<GtInstance>& instances, const std::vector<RayHit>& hits,
-                     uint64_t background_seed);
+                     uint64_t background_seed, const std::vector<ExtraInstance>& extras = {});
 
 }  // namespace rdpn

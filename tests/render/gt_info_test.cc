@@ -56,6 +56,33 @@ TEST(GtInfo, TruncatedAndOccludedPlates) {
   EXPECT_EQ(frame.labels.instance[15 * 64 + 45], 2u);
 }
 
+TEST(GtInfo, ExtraGeometryOccludesWithoutLabels) {
+  ObjectDb db;
+  db.add(test::make_model(1, test::make_quad(81, 21, 161, 61), 4));
+  LabelRenderer renderer(db);
+  // A unit quad scaled to plate A's size: extra geometry (a distractor), not ground truth.
+  const int unit = renderer.add_extra_mesh(test::make_quad(0, 0, 1, 1));
+  const Intrinsics camera = plate_camera();
+  GtInstance b{1, {}};
+  b.cam_from_obj.t_mm = {0, 0, 1000};
+  ExtraInstance a;
+  a.mesh = unit;
+  a.cam_from_obj.t_mm = {30.5, 5.5, 500};
+  a.scale = {20, 15, 1};
+  const RenderedFrame frame = renderer.render(camera, {b}, {}, {a});
+  const std::vector<GtInfo> info = compute_gt_info(frame, frame.labels.depth_mm);
+  ASSERT_EQ(info.size(), 1u);
+  EXPECT_EQ(info[0].px_count_all, 800);
+  EXPECT_EQ(info[0].px_count_visib, 360);
+  // Where the extra quad is in front: depth 500 mm, no instance, no region.
+  const size_t pixel = 15 * 64 + 45;
+  EXPECT_EQ(frame.labels.instance[pixel], 0u);
+  EXPECT_EQ(frame.labels.region[pixel], 0u);
+  EXPECT_FLOAT_EQ(frame.labels.depth_mm[pixel], 500.f);
+  EXPECT_EQ(frame.hits[pixel].instance, 1);  // scene index: after the ground truth
+  EXPECT_EQ(frame.amodal[0].mask.at<uint8_t>(15, 45), 255);
+}
+
 TEST(GtInfo, InvisibleInstanceHasEmptyBoxes) {
   ObjectDb db;
   db.add(test::make_model(1, test::make_quad(-10, -10, 10, 10), 4));

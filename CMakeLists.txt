@@ -10,6 +10,7 @@ if(NOT CMAKE_BUILD_TYPE)
 endif()
 
 option(RDPN_BUILD_TESTS "Build the GoogleTest suites" ON)
+option(RDPN_BUILD_TRAIN "Build the LibTorch trainer (train/); OFF builds the renderer alone" ON)
 
 find_program(CCACHE_PROGRAM ccache)
 if(CCACHE_PROGRAM)
@@ -27,10 +28,11 @@ find_package(nlohmann_json REQUIRED)
 find_package(TBB REQUIRED)
 find_package(yaml-cpp REQUIRED)
 find_package(CLI11 REQUIRED)
+find_package(Bullet REQUIRED)  # BULLET_INCLUDE_DIRS, BULLET_LIBRARIES (Debian's BulletConfig.cmake)
 
 add_subdirectory(render)
 # train/ (the LibTorch trainer) joins the build when it has sources: see train/README.md.
-if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/train/CMakeLists.txt)
+if(RDPN_BUILD_TRAIN AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/train/CMakeLists.txt)
   add_subdirectory(train)
 endif()
 

@@ -1,6 +1,11 @@
 #include "render/dataset_writer.h"
 
+#include <tbb/parallel_for.h>
+
+#include <functional>
+
 #include "render/atomic_file.h"
+#include "render/dataset_labels.h"
 #include "render/error.h"
 #include "render/image_io.h"
 #include "render/label_file.h"
@@ -29,20 +34,33 @@ std::vector<GtInfo> write_frame_files(const ScenePaths& paths, const FrameRecord
   const LabelImage& labels = frame.rendered.labels;
   const std::vector<float>& depth = frame.depth_mm.empty() ? labels.depth_mm : frame.depth_mm;
   const std::string where = paths.depth(frame.im_id).string();
-  if (!frame.rgb.empty()) write_image(paths.rgb(frame.im_id), frame.rgb);
-  if (options.write_depth) {
-    write_image(paths.depth(frame.im_id), depth_to_png16(depth, labels.width, labels.height,
-                                                         frame.camera.depth_scale, where));
-  }
   const int count = static_cast<int>(frame.gt.size());
   RDPN_CHECK(static_cast<int>(frame.rendered.amodal.size()) == count) << "amodal masks missing";
-  const std::vector<cv::Mat> visible = visible_masks(labels, count);
-  for (int gt_id = 0; gt_id < count; ++gt_id) {
-    write_image(paths.mask(frame.im_id, gt_id), frame.rendered.amodal[gt_id].mask);
-    write_image(paths.mask_visib(frame.im_id, gt_id), visible[gt_id]);
+  // The partition masks and gt_info in one pass each (equal to visible_masks / compute_gt_info).
+  const std::vector<cv::Mat> visible = partition_masks(labels, count);
+  cv::Mat depth_png;
+  if (options.write_depth) {
+    depth_png = depth_to_png16(depth, labels.width, labels.height, frame.camera.depth_scale, where);
   }
-  if (options.write_labels) write_label_exr(paths.labels(frame.im_id), labels);
-  return compute_gt_info(frame.rendered, depth);
+  // Every file is independent of the others: encoded and written in parallel (the scene folder
+  // is renamed into place only when complete, so the order does not matter).
+  std::vector<std::function<void()>> writes;
+  if (!frame.rgb.empty())
+    writes.emplace_back([&] { write_image(paths.rgb(frame.im_id), frame.rgb); });
+  if (options.write_depth) {
+    writes.emplace_back([&] { write_image(paths.depth(frame.im_id), depth_png); });
+  }
+  if (options.write_labels) {
+    writes.emplace_back([&] { write_label_exr(paths.labels(frame.im_id), labels); });
+  }
+  for (int gt_id = 0; gt_id < count; ++gt_id) {
+    writes.emplace_back([&, gt_id] {
+      write_image(paths.mask(frame.im_id, gt_id), frame.rendered.amodal[gt_id].mask);
+      write_image(paths.mask_visib(frame.im_id, gt_id), visible[gt_id]);
+    });
+  }
+  tbb::parallel_for(size_t{0}, writes.size(), [&](size_t i) { writes[i](); });
+  return frame_gt_info(frame.rendered, visible, depth);
 }
 
 SceneWriter::SceneWriter(const fs::path& split_dir, int scene_id, const SceneWriterOptions& options)

@@ -1,6 +1,9 @@
 #include "render/image_io.h"
 
+#include <algorithm>
+#include <array>
 #include <cmath>
+#include <cstring>
 #include <limits>
 #include <opencv2/imgcodecs.hpp>
 #include <sstream>
@@ -38,6 +41,203 @@ std::string format_depth(double value) {
   out.precision(10);
   out << value;
   return out.str();
+}
+
+// --- a fast PNG encoder for masks ------------------------------------------------------------
+//
+// Masks (8-bit, one channel, long runs of 0 and 255) are most of the files of a dataset. They are
+// written here without libpng or zlib: every row with filter type 0, and the zlib stream one
+// fixed-Huffman deflate block of literals and distance-1 matches (run-length coding), the
+// checksums computed along. A valid PNG (RFC 2083, RFC 1950, RFC 1951) that any decoder reads;
+// images with many runs (not masks) go to OpenCV instead.
+
+constexpr uint32_t kAdlerBase = 65521;
+
+uint32_t crc32_update(uint32_t crc, const uint8_t* data, size_t n) {
+  static const std::array<uint32_t, 256> table = [] {
+    std::array<uint32_t, 256> t{};
+    for (uint32_t i = 0; i < 256; ++i) {
+      uint32_t c = i;
+      for (int k = 0; k < 8; ++k) c = (c & 1) ? 0xEDB88320u ^ (c >> 1) : c >> 1;
+      t[i] = c;
+    }
+    return t;
+  }();
+  for (size_t i = 0; i < n; ++i) crc = table[(crc ^ data[i]) & 0xff] ^ (crc >> 8);
+  return crc;
+}
+
+/// Length of the run of bytes equal to `value` at the start of p[0, n).
+size_t run_length(const uint8_t* p, size_t n, uint8_t value) {
+  const uint64_t pattern = 0x0101010101010101ull * value;
+  size_t i = 0;
+  for (; i + 8 <= n; i += 8) {
+    uint64_t word;
+    std::memcpy(&word, p + i, 8);
+    const uint64_t differ = word ^ pattern;
+    if (differ) return i + static_cast<size_t>(__builtin_ctzll(differ) >> 3);
+  }
+  while (i < n && p[i] == value) ++i;
+  return i;
+}
+
+/// Fixed-Huffman deflate of a byte stream fed in pieces, as literals and distance-1 matches.
+class RunDeflater {
+ public:
+  explicit RunDeflater(std::string& out) : out_(out) {
+    put(1, 1);  // BFINAL
+    put(1, 2);  // BTYPE = 01: fixed Huffman
+  }
+
+  /// Adds p[0, n); returns false once more than `max_runs` literals were needed.
+  bool feed(const uint8_t* p, size_t n, size_t max_runs) {
+    size_t i = 0;
+    while (i < n) {
+      if (have_previous_ && p[i] == previous_) {
+        const size_t run = run_length(p + i, n - i, previous_);
+        pending_ += run;
+        i += run;
+        continue;
+      }
+      flush_run();
+      literal(p[i]);
+      previous_ = p[i];
+      have_previous_ = true;
+      ++i;
+      if (++literals_ > max_runs) return false;
+    }
+    return true;
+  }
+
+  /// Ends the block and appends the zlib checksum of everything fed.
+  void finish() {
+    flush_run();
+    put_code(0, 7);  // end of block: symbol 256, code 0000000
+    while (count_ > 0) {
+      out_.push_back(static_cast<char>(bits_ & 0xff));
+      bits_ >>= 8;
+      count_ = count_ > 8 ? count_ - 8 : 0;
+    }
+    const uint32_t adler = static_cast<uint32_t>(((s2_ % kAdlerBase) << 16) | (s1_ % kAdlerBase));
+    for (int shift = 24; shift >= 0; shift -= 8) out_.push_back(static_cast<char>(adler >> shift));
+  }
+
+ private:
+  void put(uint32_t value, int count) {  // LSB first
+    bits_ |= static_cast<uint64_t>(value) << count_;
+    count_ += count;
+    while (count_ >= 8) {
+      out_.push_back(static_cast<char>(bits_ & 0xff));
+      bits_ >>= 8;
+      count_ -= 8;
+    }
+  }
+  void put_code(uint32_t code, int length) {  // Huffman codes go most significant bit first
+    uint32_t reversed = 0;
+    for (int bit = 0; bit < length; ++bit) reversed |= ((code >> bit) & 1) << (length - 1 - bit);
+    put(reversed, length);
+  }
+  void put_symbol(int symbol) {  // the fixed literal/length code (RFC 1951 section 3.2.6)
+    if (symbol < 144) {
+      put_code(0x30 + symbol, 8);
+    } else if (symbol < 256) {
+      put_code(0x190 + (symbol - 144), 9);
+    } else if (symbol < 280) {
+      put_code(symbol - 256, 7);
+    } else {
+      put_code(0xC0 + (symbol - 280), 8);
+    }
+  }
+  void literal(uint8_t byte) {
+    put_symbol(byte);
+    s1_ = (s1_ + byte) % kAdlerBase;
+    s2_ = (s2_ + s1_) % kAdlerBase;
+  }
+  void match(int length) {  // distance 1
+    static constexpr int kBase[29] = {3,  4,  5,  6,   7,   8,   9,   10,  11, 13,
+                                      15, 17, 19, 23,  27,  31,  35,  43,  51, 59,
+                                      67, 83, 99, 115, 131, 163, 195, 227, 258};
+    static constexpr int kExtra[29] = {0, 0, 0, 0, 0, 0, 0, 0, 1, 1, 1, 1, 2, 2, 2,
+                                       2, 3, 3, 3, 3, 4, 4, 4, 4, 5, 5, 5, 5, 0};
+    int code = 28;
+    while (kBase[code] > length) --code;
+    put_symbol(257 + code);
+    if (kExtra[code]) put(static_cast<uint32_t>(length - kBase[code]), kExtra[code]);
+    put(0, 5);  // distance code 0 (distance 1), fixed 5-bit code 00000
+  }
+  /// Emits the bytes equal to previous_ that were seen since the last literal.
+  void flush_run() {
+    size_t run = pending_;
+    if (run == 0) return;
+    pending_ = 0;
+    // Adler-32 of `run` bytes of previous_, in closed form.
+    const uint64_t value = previous_;
+    s2_ = (s2_ + run * s1_ + value * (run * (run + 1) / 2)) % kAdlerBase;
+    s1_ = (s1_ + run * value) % kAdlerBase;
+    while (run >= 3) {
+      size_t length = std::min<size_t>(run, 258);
+      if (run > 258 && run - 258 < 3) length = run - 3;
+      match(static_cast<int>(length));
+      run -= length;
+    }
+    for (; run > 0; --run) put_symbol(previous_);
+  }
+
+  std::string& out_;
+  uint64_t bits_ = 0;
+  int count_ = 0;
+  uint64_t s1_ = 1, s2_ = 0;
+  uint8_t previous_ = 0;
+  bool have_previous_ = false;
+  size_t pending_ = 0;
+  size_t literals_ = 0;
+};
+
+void append_be32(std::string& out, uint32_t value) {
+  for (int shift = 24; shift >= 0; shift -= 8) out.push_back(static_cast<char>(value >> shift));
+}
+
+void append_chunk(std::string& out, const char* type, const std::string& data) {
+  append_be32(out, static_cast<uint32_t>(data.size()));
+  const size_t start = out.size();
+  out.append(type, 4);
+  out.append(data);
+  const uint32_t crc =
+      crc32_update(0xFFFFFFFFu, reinterpret_cast<const uint8_t*>(out.data()) + start,
+                   out.size() - start) ^
+      0xFFFFFFFFu;
+  append_be32(out, crc);
+}
+
+/// PNG of an 8-bit single-channel image made of runs; false (nothing usable in `png`) when the
+/// image has more runs than pixels / 16 (then OpenCV's encoder does better).
+bool encode_run_png(const cv::Mat& image, std::string& png) {
+  const size_t max_runs = static_cast<size_t>(image.cols) * image.rows / 16 + 64;
+  std::string stream;
+  stream.push_back(static_cast<char>(0x78));  // zlib: deflate, 32 KiB window
+  stream.push_back(static_cast<char>(0x01));  // (0x7801 % 31 == 0), no dictionary
+  RunDeflater deflater(stream);
+  const uint8_t filter = 0;
+  for (int v = 0; v < image.rows; ++v) {
+    if (!deflater.feed(&filter, 1, max_runs) ||
+        !deflater.feed(image.ptr<uint8_t>(v), static_cast<size_t>(image.cols), max_runs)) {
+      return false;
+    }
+  }
+  deflater.finish();
+  png.assign("\x89PNG\r\n\x1a\n", 8);
+  std::string header;
+  append_be32(header, static_cast<uint32_t>(image.cols));
+  append_be32(header, static_cast<uint32_t>(image.rows));
+  header.push_back(8);  // bit depth
+  header.push_back(0);  // colour type: grey
+  header.push_back(0);  // compression: deflate
+  header.push_back(0);  // filter method 0
+  header.push_back(0);  // no interlace
+  append_chunk(png, "IHDR", header);
+  append_chunk(png, "IDAT", stream);
+  append_chunk(png, "IEND", "");
+  return true;
 }
 
 }  // namespace
@@ -80,6 +280,13 @@ void write_image(const fs::path& file, const cv::Mat& image) {
   if ((ext == ".jpg" || ext == ".jpeg") && image.depth() != CV_8U) {
     // OpenCV would silently convert to 8 bits; say so instead.
     throw_input_error(file.string(), "", "an 8-bit image for JPEG", describe_mat(image));
+  }
+  if (ext == ".png" && image.type() == CV_8UC1) {
+    std::string png;
+    if (encode_run_png(image, png)) {
+      write_file_atomic(file, png);
+      return;
+    }
   }
   std::vector<uchar> bytes;
   try {

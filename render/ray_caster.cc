@@ -246,4 +246,55 @@ void FrameScene::trace(const Intrinsics& camera, const PixelRect& rect, RayHit* 
                     });
 }
 
+namespace {
+
+void load_packet(const RayPacket16& rays, RTCRay16& ray) {
+  for (int lane = 0; lane < 16; ++lane) {
+    ray.org_x[lane] = rays.org_x[lane];
+    ray.org_y[lane] = rays.org_y[lane];
+    ray.org_z[lane] = rays.org_z[lane];
+    ray.dir_x[lane] = rays.dir_x[lane];
+    ray.dir_y[lane] = rays.dir_y[lane];
+    ray.dir_z[lane] = rays.dir_z[lane];
+    ray.tnear[lane] = rays.tnear[lane];
+    ray.tfar[lane] = rays.tfar[lane];
+    ray.time[lane] = 0.f;
+    ray.mask[lane] = 0xFFFFFFFFu;
+    ray.id[lane] = static_cast<unsigned>(lane);
+    ray.flags[lane] = 0;
+  }
+}
+
+}  // namespace
+
+void FrameScene::intersect16(const RayPacket16& rays, RayHit hits[16], bool coherent) const {
+  RTCIntersectContext context;
+  rtcInitIntersectContext(&context);
+  if (coherent) context.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
+  alignas(64) RTCRayHit16 packet;
+  load_packet(rays, packet.ray);
+  for (int lane = 0; lane < 16; ++lane) {
+    packet.hit.geomID[lane] = kInvalidId;
+    packet.hit.instID[0][lane] = kInvalidId;
+  }
+  rtcIntersect16(rays.valid, impl_->scene, &context, &packet);
+  for (int lane = 0; lane < 16; ++lane) {
+    if (!rays.valid[lane]) continue;
+    hits[lane] = hit_from(packet.ray.tfar[lane], packet.hit.instID[0][lane],
+                          packet.hit.primID[lane], packet.hit.u[lane], packet.hit.v[lane]);
+  }
+}
+
+void FrameScene::occluded16(const RayPacket16& rays, uint8_t occluded[16]) const {
+  RTCIntersectContext context;
+  rtcInitIntersectContext(&context);
+  alignas(64) RTCRay16 packet;
+  load_packet(rays, packet);
+  rtcOccluded16(rays.valid, impl_->scene, &context, &packet);
+  // Embree sets tfar to -inf for occluded rays.
+  for (int lane = 0; lane < 16; ++lane) {
+    occluded[lane] = rays.valid[lane] && packet.tfar[lane] < 0.f ? 1 : 0;
+  }
+}
+
 }  // namespace rdpn

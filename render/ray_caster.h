@@ -64,6 +64,21 @@ struct MeshInstance {
   Eigen::Vector3d scale = Eigen::Vector3d::Ones();
 };
 
+/// Up to 16 arbitrary rays (camera frame, mm) in structure-of-arrays layout, for
+/// FrameScene::intersect16 / occluded16. Lanes with valid[lane] == 0 are ignored; the others
+/// must have valid[lane] == -1. A ray is org + t * dir for t in [tnear, tfar].
+struct RayPacket16 {
+  alignas(64) int valid[16];
+  alignas(64) float org_x[16];
+  alignas(64) float org_y[16];
+  alignas(64) float org_z[16];
+  alignas(64) float dir_x[16];
+  alignas(64) float dir_y[16];
+  alignas(64) float dir_z[16];
+  alignas(64) float tnear[16];
+  alignas(64) float tfar[16];
+};
+
 class FrameScene {
  public:
   FrameScene(const RayCaster& caster, const std::vector<MeshInstance>& instances);
@@ -78,6 +93,15 @@ class FrameScene {
   /// are left untouched. Parallel over blocks of rows; results do not depend on thread count.
   void trace(const Intrinsics& camera, const PixelRect& rect, RayHit* hits,
              const uint8_t* wanted = nullptr, TraceMode mode = TraceMode::kPacket16) const;
+
+  /// Closest hits of the valid lanes of `rays` (hits of invalid lanes are left untouched).
+  /// RayHit::depth_mm holds the ray parameter t of the hit (camera z when org = 0 and
+  /// dir.z = 1). `coherent` hints that the rays are coherent (e.g. camera rays of a 4 x 4 block).
+  /// Safe to call from many threads at once; each ray's result depends only on that ray.
+  void intersect16(const RayPacket16& rays, RayHit hits[16], bool coherent = false) const;
+  /// Any-hit test of the valid lanes: occluded[lane] = 1 when something lies within
+  /// [tnear, tfar] of that ray, else 0 (invalid lanes get 0).
+  void occluded16(const RayPacket16& rays, uint8_t occluded[16]) const;
 
  private:
   struct Impl;

@@ -8,7 +8,9 @@ namespace rdpn::cli {
 
 using Command = std::function<int()>;
 
+Command add_labels_command(CLI::App& app);
 Command add_models_command(CLI::App& app);
+Command add_preview_command(CLI::App& app);
 Command add_scenes_command(CLI::App& app);
 Command add_verify_command(CLI::App& app);
 

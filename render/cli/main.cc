@@ -11,7 +11,9 @@ int main(int argc, char** argv) {
   CLI::App app{"rdpn-render: exact RGB-D data and RDPN labels in the BOP format"};
   app.require_subcommand(1);
   std::map<std::string, rdpn::cli::Command> commands;
+  commands["labels"] = rdpn::cli::add_labels_command(app);
   commands["models"] = rdpn::cli::add_models_command(app);
+  commands["preview"] = rdpn::cli::add_preview_command(app);
   commands["scenes"] = rdpn::cli::add_scenes_command(app);
   commands["verify"] = rdpn::cli::add_verify_command(app);
   try {

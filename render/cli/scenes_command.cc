@@ -1,4 +1,6 @@
-// rdpn-render scenes: renders a BOP split of flying scenes with exact labels.
+// rdpn-render scenes: renders a BOP split with exact labels, either from a scene recipe
+// (--recipe scenes/*.yaml: physics drops, tabletop, flying; PBR images, sensor noise) or as the
+// original flying scenes driven by options (--models, --scenes N, --views M).
 #include <tbb/global_control.h>
 
 #include <cstdio>
@@ -8,12 +10,17 @@
 #include "render/error.h"
 #include "render/flying_dataset.h"
 #include "render/progress.h"
+#include "render/recipe.h"
+#include "render/recipe_dataset.h"
 
 namespace rdpn::cli {
 namespace {
 
 struct ScenesArgs {
   FlyingDatasetOptions dataset;
+  std::filesystem::path recipe;
+  std::string scenes;  // flying: a count; recipe: FIRST:LAST (inclusive) or ID
+  std::string shard;   // recipe: I/N
   std::string objects = "3:6";
   int threads = 0;
 };
@@ -31,46 +38,121 @@ void parse_objects_range(const std::string& text, FlyingSceneOptions& scene) {
   scene.objects_max = hi;
 }
 
+void parse_scene_range(const std::string& text, RecipeRunOptions& run) {
+  int first = 0, last = 0;
+  char tail = 0;
+  if (std::sscanf(text.c_str(), "%d:%d%c", &first, &last, &tail) == 2) {
+  } else if (std::sscanf(text.c_str(), "%d%c", &first, &tail) == 1) {
+    last = first;
+  } else {
+    throw_input_error("--scenes", "", "FIRST:LAST (inclusive scene ids) or ID", text);
+  }
+  run.first_scene = first;
+  run.last_scene = last;
+}
+
+void parse_shard(const std::string& text, RecipeRunOptions& run) {
+  int index = 0, count = 0;
+  char tail = 0;
+  if (std::sscanf(text.c_str(), "%d/%d%c", &index, &count, &tail) != 2 || count < 1 || index < 0 ||
+      index >= count) {
+    throw_input_error("--shard", "", "I/N with 0 <= I < N", text);
+  }
+  run.shard_index = index;
+  run.shard_count = count;
+}
+
+int run_recipe(const ScenesArgs& args, const CLI::App& command) {
+  for (const char* flying_only :
+       {"--views", "--objects", "--obj-ids", "--first-scene", "--depth-scale", "--anchors"}) {
+    if (command.count(flying_only) > 0) {
+      throw_input_error(flying_only, "", "no such option with --recipe (the recipe says it)",
+                        "given");
+    }
+  }
+  Recipe recipe = load_recipe(args.recipe);
+  if (command.count("--seed") > 0) recipe.seed = args.dataset.seed;
+  if (command.count("--split") > 0) recipe.split = args.dataset.split;
+  if (command.count("--models") > 0) recipe.targets.models_dir = args.dataset.models_dir;
+  RecipeRunOptions run;
+  run.dataset_dir = args.dataset.dataset_dir;
+  if (!args.scenes.empty()) parse_scene_range(args.scenes, run);
+  if (!args.shard.empty()) parse_shard(args.shard, run);
+  const std::vector<int> scene_ids = select_scenes(recipe, run);
+  Progress progress("scenes", static_cast<long>(scene_ids.size()) * recipe.views, "images");
+  const DatasetRunSummary summary = render_recipe_dataset(recipe, run, &progress);
+  progress.finish();
+  std::printf("rendered %d scenes (%d images), skipped %d complete scenes: %s\n",
+              summary.scenes_rendered, summary.images, summary.scenes_skipped,
+              (run.dataset_dir / recipe.split).c_str());
+  return 0;
+}
+
+int run_flying(ScenesArgs& args, const CLI::App& command) {
+  if (command.count("--shard") > 0) {
+    throw_input_error("--shard", "", "--recipe to go with it (or --first-scene)", "given");
+  }
+  FlyingDatasetOptions& options = args.dataset;
+  if (options.models_dir.empty()) {
+    throw_input_error("--models", "", "a BOP models folder (or --recipe FILE)", "missing");
+  }
+  if (!args.scenes.empty()) {
+    char tail = 0;
+    if (std::sscanf(args.scenes.c_str(), "%d%c", &options.scene_count, &tail) != 1) {
+      throw_input_error("--scenes", "", "a number of scenes (ranges need --recipe)", args.scenes);
+    }
+  }
+  parse_objects_range(args.objects, options.scene);
+  Progress progress("scenes", static_cast<long>(options.scene_count) * options.scene.views,
+                    "images");
+  const DatasetRunSummary summary = render_flying_dataset(options, &progress);
+  progress.finish();
+  std::printf("rendered %d scenes (%d images), skipped %d complete scenes: %s\n",
+              summary.scenes_rendered, summary.images, summary.scenes_skipped,
+              (options.dataset_dir / options.split).c_str());
+  return 0;
+}
+
 }  // namespace
 
 Command add_scenes_command(CLI::App& app) {
   auto args = std::make_shared<ScenesArgs>();
   CLI::App* command = app.add_subcommand(
-      "scenes", "Render N scenes x M views of objects at random, non-intersecting poses");
+      "scenes",
+      "Render a BOP split from a scene recipe (--recipe), or N flying scenes x M views of "
+      "objects at random, non-intersecting poses (--models)");
   FlyingDatasetOptions& d = args->dataset;
-  command->add_option("--models", d.models_dir, "BOP models folder")->required();
+  command->add_option("--recipe", args->recipe, "Scene recipe (scenes/*.yaml)");
+  command->add_option("--models", d.models_dir,
+                      "BOP models folder (flying scenes; with --recipe: replaces targets.models)");
   command->add_option("--out", d.dataset_dir, "Dataset folder (camera.json, SPLIT/)")->required();
-  command->add_option("--split", d.split, "Split name")->capture_default_str();
-  command->add_option("--scenes", d.scene_count, "Number of scenes")->capture_default_str();
-  command->add_option("--first-scene", d.first_scene, "Id of the first scene")
+  command->add_option("--split", d.split, "Split name (default: the recipe's, or train_synt)");
+  command->add_option("--scenes", args->scenes,
+                      "Flying: number of scenes (default 2). Recipe: scene ids FIRST:LAST "
+                      "(inclusive) or ID (default: all of the recipe)");
+  command->add_option("--shard", args->shard,
+                      "Recipe: render shard I of N (I/N, contiguous blocks of the scenes)");
+  command->add_option("--first-scene", d.first_scene, "Flying: id of the first scene")
       ->capture_default_str();
-  command->add_option("--views", d.scene.views, "Views per scene")->capture_default_str();
-  command->add_option("--objects", args->objects, "Objects per scene: N or MIN:MAX")
+  command->add_option("--views", d.scene.views, "Flying: views per scene")->capture_default_str();
+  command->add_option("--objects", args->objects, "Flying: objects per scene, N or MIN:MAX")
       ->capture_default_str();
-  command->add_option("--obj-ids", d.scene.obj_ids, "Objects to use (default: all)");
-  command->add_option("--seed", d.seed, "Master seed")->capture_default_str();
-  command->add_option("--depth-scale", d.depth_scale, "depth_mm = PNG value * depth_scale")
+  command->add_option("--obj-ids", d.scene.obj_ids, "Flying: objects to use (default: all)");
+  command->add_option("--seed", d.seed, "Master seed (overrides the recipe's)")
       ->capture_default_str();
-  command->add_option("--anchors", d.anchors_k, "K for models without anchors.json (1..256)")
+  command->add_option("--depth-scale", d.depth_scale, "Flying: depth_mm = PNG value * depth_scale")
+      ->capture_default_str();
+  command->add_option("--anchors", d.anchors_k, "Flying: K for models without anchors.json")
       ->capture_default_str();
   command->add_option("--threads", args->threads, "Worker threads (0: all cores)")
       ->capture_default_str();
-  return [args]() {
-    parse_objects_range(args->objects, args->dataset.scene);
+  return [args, command]() {
     std::unique_ptr<tbb::global_control> limit;
     if (args->threads > 0) {
       limit = std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism,
                                                     args->threads);
     }
-    const FlyingDatasetOptions& options = args->dataset;
-    Progress progress("scenes", static_cast<long>(options.scene_count) * options.scene.views,
-                      "images");
-    const DatasetRunSummary summary = render_flying_dataset(options, &progress);
-    progress.finish();
-    std::printf("rendered %d scenes (%d images), skipped %d complete scenes: %s\n",
-                summary.scenes_rendered, summary.images, summary.scenes_skipped,
-                (options.dataset_dir / options.split).c_str());
-    return 0;
+    return args->recipe.empty() ? run_flying(*args, *command) : run_recipe(*args, *command);
   };
 }
 

@@ -1,0 +1,77 @@
+// rdpn-render labels: renders mask/, mask_visib/, scene_gt_info.json and the label files of an
+// existing BOP split at its ground-truth poses (render/dataset_labels.h).
+#include <tbb/global_control.h>
+
+#include <cstdio>
+#include <memory>
+#include <string>
+
+#include "render/cli/commands.h"
+#include "render/dataset_labels.h"
+#include "render/error.h"
+#include "render/progress.h"
+
+namespace rdpn::cli {
+namespace {
+
+struct LabelsArgs {
+  LabelsDatasetOptions labels;
+  std::string visibility = "auto";
+  int threads = 0;
+};
+
+}  // namespace
+
+Command add_labels_command(CLI::App& app) {
+  auto args = std::make_shared<LabelsArgs>();
+  CLI::App* command = app.add_subcommand(
+      "labels",
+      "Render mask/, mask_visib/, scene_gt_info.json and labels/ of a BOP split at its "
+      "ground-truth poses. Complete scenes are skipped, an interrupted run resumes; other "
+      "existing files stop the run unless --overwrite");
+  LabelsDatasetOptions& l = args->labels;
+  command->add_option("--dataset", l.dataset_dir, "Dataset folder (models/, SPLIT/)")->required();
+  command->add_option("--split", l.split, "Split name (e.g. test, train_pbr)")->required();
+  command->add_option("--models", l.models_dir, "BOP models folder (default: DATASET/models)");
+  command->add_option("--anchors", l.anchors_k, "K for models without anchors.json (1..256)")
+      ->capture_default_str();
+  command
+      ->add_option("--visibility", args->visibility,
+                   "mask_visib rule: auto (bop19 where the depth PNG is measured depth, the "
+                   "instance-id partition where there is none or it is the rendered depth), "
+                   "bop19 (wherever there is a depth PNG) or partition")
+      ->capture_default_str();
+  command
+      ->add_option("--delta", l.visib_delta_mm,
+                   "bop19 tolerance, mm: visible where d_model - d_measured <= delta")
+      ->capture_default_str();
+  command->add_flag("--overwrite", l.overwrite, "Replace existing label files of the split");
+  command->add_option("--threads", args->threads, "Worker threads (0: all cores)")
+      ->capture_default_str();
+  return [args]() {
+    LabelsDatasetOptions& options = args->labels;
+    options.visibility = parse_visibility_mode(args->visibility, "--visibility");
+    std::unique_ptr<tbb::global_control> limit;
+    if (args->threads > 0) {
+      limit = std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism,
+                                                    args->threads);
+    }
+    DatasetLabeler labeler(options);
+    Progress progress("labels", static_cast<long>(labeler.image_count()), "images");
+    const LabelsRunSummary summary = labeler.run(&progress);
+    progress.finish();
+    for (const std::string& note : summary.notes) std::printf("%s\n", note.c_str());
+    std::printf(
+        "labels: %lld images written in %d of %d scenes (%lld complete images resumed, %d "
+        "complete scenes skipped); mask_visib: %lld bop19 (delta %g mm), %lld instance-id "
+        "partition: %s\n",
+        static_cast<long long>(summary.images_written), summary.scenes_written, summary.scenes,
+        static_cast<long long>(summary.images_resumed), summary.scenes_skipped,
+        static_cast<long long>(summary.images_bop19), options.visib_delta_mm,
+        static_cast<long long>(summary.images_partition),
+        (options.dataset_dir / options.split).c_str());
+    return 0;
+  };
+}
+
+}  // namespace rdpn::cli

@@ -1,0 +1,580 @@
+#include "render/dataset_labels.h"
+
+#include <tbb/parallel_for.h>
+
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <cstdio>
+#include <exception>
+#include <set>
+#include <system_error>
+
+#include "render/atomic_file.h"
+#include "render/error.h"
+#include "render/image_io.h"
+#include "render/label_file.h"
+#include "render/progress.h"
+
+namespace rdpn {
+namespace fs = std::filesystem;
+
+namespace {
+
+constexpr const char* kMarker = ".rdpn-labels-partial";
+
+/// The part of an amodal silhouette's canvas box that lies inside the image.
+PixelRect in_image_box(const AmodalSilhouette& amodal, int width, int height) {
+  if (amodal.px_count_all == 0) return {};
+  const auto& box = amodal.bbox_obj;
+  PixelRect rect;
+  rect.u0 = std::max(box[0], 0);
+  rect.v0 = std::max(box[1], 0);
+  rect.u1 = std::min(box[0] + box[2] + 1, width);
+  rect.v1 = std::min(box[1] + box[3] + 1, height);
+  return rect;
+}
+
+/// bop_toolkit's misc.depth_im_to_dist_im_fast for one pixel, in its order of operations.
+double distance_of(double u, double v, double z, const Intrinsics& camera, double inv_fx,
+                   double inv_fy) {
+  const double x = (u - camera.cx) * z * inv_fx;
+  const double y = (v - camera.cy) * z * inv_fy;
+  return std::sqrt(x * x + y * y + z * z);
+}
+
+std::string describe_count(size_t count, const char* what) {
+  return std::to_string(count) + " " + what + (count == 1 ? "" : "s");
+}
+
+/// Names of the regular files in `dir` (empty when it does not exist).
+std::set<std::string> list_names(const fs::path& dir) {
+  std::set<std::string> names;
+  std::error_code error;
+  if (!fs::is_directory(dir, error)) return names;
+  for (const auto& entry : fs::directory_iterator(dir, error)) {
+    names.insert(entry.path().filename().string());
+  }
+  return names;
+}
+
+void remove_stale_temporaries(const fs::path& dir) {
+  std::error_code error;
+  if (!fs::is_directory(dir, error)) return;
+  std::vector<fs::path> stale;
+  for (const auto& entry : fs::directory_iterator(dir, error)) {
+    if (entry.path().filename().string().rfind(".tmp-", 0) == 0) stale.push_back(entry.path());
+  }
+  for (const fs::path& file : stale) fs::remove(file, error);
+}
+
+void write_marker(const fs::path& file) {
+  write_file_atomic(file,
+                    "rdpn-render labels is writing this scene; a re-run resumes it. Remove this "
+                    "file only with the scene's label files.\n");
+}
+
+}  // namespace
+
+// --- visibility --------------------------------------------------------------------------------
+
+VisibilityMode parse_visibility_mode(const std::string& text, const std::string& where) {
+  if (text == "auto") return VisibilityMode::kAuto;
+  if (text == "bop19") return VisibilityMode::kBop19;
+  if (text == "partition") return VisibilityMode::kPartition;
+  throw_input_error(where, "", "auto, bop19 or partition", "\"" + text + "\"");
+}
+
+const char* visibility_mode_name(VisibilityMode mode) {
+  switch (mode) {
+    case VisibilityMode::kAuto:
+      return "auto";
+    case VisibilityMode::kBop19:
+      return "bop19";
+    case VisibilityMode::kPartition:
+      return "partition";
+  }
+  return "?";
+}
+
+std::vector<float> read_measured_depth(const fs::path& file, double depth_scale, int width,
+                                       int height) {
+  if (!(depth_scale > 0) || !std::isfinite(depth_scale)) {
+    throw_input_error(file.string(), "depth_scale", "a positive number",
+                      std::to_string(depth_scale));
+  }
+  const cv::Mat image = read_image(file);
+  if (image.type() != CV_16UC1) {
+    throw_input_error(file.string(), "", "a single-channel uint16 depth PNG (BOP)",
+                      std::to_string(image.channels()) + " channel(s) of OpenCV depth " +
+                          std::to_string(image.depth()));
+  }
+  if (image.cols != width || image.rows != height) {
+    throw_input_error(
+        file.string(), "size",
+        std::to_string(width) + " x " + std::to_string(height) + " (the scene's images)",
+        std::to_string(image.cols) + " x " + std::to_string(image.rows));
+  }
+  // bop_toolkit: inout.load_depth gives float32, then depth *= depth_scale in float32.
+  const float scale = static_cast<float>(depth_scale);
+  std::vector<float> depth(static_cast<size_t>(width) * height);
+  for (int v = 0; v < height; ++v) {
+    const uint16_t* row = image.ptr<uint16_t>(v);
+    float* out = depth.data() + static_cast<size_t>(v) * width;
+    for (int u = 0; u < width; ++u) out[u] = static_cast<float>(row[u]) * scale;
+  }
+  return depth;
+}
+
+bool depth_is_rendered(const std::vector<float>& measured_mm, const std::vector<float>& rendered_mm,
+                       double depth_scale) {
+  if (measured_mm.size() != rendered_mm.size()) return false;
+  const double half = 0.5 * depth_scale + 1e-6;
+  for (size_t i = 0; i < measured_mm.size(); ++i) {
+    const double rendered = rendered_mm[i];
+    if (std::abs(static_cast<double>(measured_mm[i]) - rendered) > half + 1e-6 * rendered) {
+      return false;
+    }
+  }
+  return true;
+}
+
+std::vector<cv::Mat> partition_masks(const LabelImage& labels, int instance_count) {
+  std::vector<cv::Mat> masks;
+  masks.reserve(instance_count);
+  for (int i = 0; i < instance_count; ++i) {
+    masks.push_back(cv::Mat::zeros(labels.height, labels.width, CV_8U));
+  }
+  const size_t n = labels.pixel_count();
+  for (size_t index = 0; index < n; ++index) {
+    const uint32_t id = labels.instance[index];
+    if (id == 0) continue;
+    RDPN_CHECK(static_cast<int>(id) <= instance_count) << "instance id " << id;
+    masks[id - 1].data[index] = 255;
+  }
+  return masks;
+}
+
+std::vector<cv::Mat> bop19_visible_masks(const LabelRenderer& renderer, const Intrinsics& camera,
+                                         const std::vector<GtInstance>& instances,
+                                         const RenderedFrame& frame,
+                                         const std::vector<float>& measured_mm, double delta_mm) {
+  const LabelImage& labels = frame.labels;
+  const int width = labels.width, height = labels.height;
+  RDPN_CHECK(measured_mm.size() == labels.pixel_count()) << "measured depth size";
+  RDPN_CHECK(frame.amodal.size() == instances.size()) << "amodal silhouettes missing";
+  const std::vector<MeshInstance> meshes = renderer.mesh_instances(instances);
+  const double inv_fx = 1.0 / camera.fx, inv_fy = 1.0 / camera.fy;
+  const float delta = static_cast<float>(delta_mm);
+  std::vector<cv::Mat> masks;
+  for (size_t i = 0; i < instances.size(); ++i) {
+    masks.push_back(cv::Mat::zeros(height, width, CV_8U));
+    const AmodalSilhouette& amodal = frame.amodal[i];
+    const PixelRect rect = in_image_box(amodal, width, height);
+    if (rect.empty()) continue;
+    const uint32_t id = static_cast<uint32_t>(i) + 1;
+    // Silhouette pixels where another instance is in front: trace the instance alone there.
+    const size_t area = static_cast<size_t>(rect.width()) * rect.height();
+    std::vector<uint8_t> hidden(area, 0);
+    bool any_hidden = false;
+    for (int v = rect.v0; v < rect.v1; ++v) {
+      const uint8_t* inside = amodal.mask.ptr<uint8_t>(v);
+      const uint32_t* visible_id = labels.instance.data() + static_cast<size_t>(v) * width;
+      uint8_t* out = hidden.data() + static_cast<size_t>(v - rect.v0) * rect.width();
+      for (int u = rect.u0; u < rect.u1; ++u) {
+        if (inside[u] && visible_id[u] != id) {
+          out[u - rect.u0] = 1;
+          any_hidden = true;
+        }
+      }
+    }
+    std::vector<RayHit> alone_hits;
+    if (any_hidden) {
+      alone_hits.resize(area);
+      const FrameScene alone(renderer.caster(), meshes, static_cast<int>(i));
+      alone.trace(camera, rect, alone_hits.data(), hidden.data());
+    }
+    for (int v = rect.v0; v < rect.v1; ++v) {
+      const uint8_t* inside = amodal.mask.ptr<uint8_t>(v);
+      uint8_t* out = masks[i].ptr<uint8_t>(v);
+      const size_t row = static_cast<size_t>(v) * width;
+      for (int u = rect.u0; u < rect.u1; ++u) {
+        if (!inside[u]) continue;
+        const size_t local = static_cast<size_t>(v - rect.v0) * rect.width() + (u - rect.u0);
+        const float z_model = hidden[local] ? alone_hits[local].depth_mm
+                                            : labels.depth_mm[row + static_cast<size_t>(u)];
+        if (!(z_model > 0)) continue;  // d_model > 0
+        const float z_test = measured_mm[row + static_cast<size_t>(u)];
+        bool visible = z_test == 0;
+        if (!visible) {
+          const float d_model =
+              static_cast<float>(distance_of(u, v, z_model, camera, inv_fx, inv_fy));
+          const float d_test =
+              static_cast<float>(distance_of(u, v, z_test, camera, inv_fx, inv_fy));
+          visible = d_model - d_test <= delta;
+        }
+        if (visible) out[u] = 255;
+      }
+    }
+  }
+  return masks;
+}
+
+std::vector<GtInfo> frame_gt_info(const RenderedFrame& frame, const std::vector<cv::Mat>& visible,
+                                  const std::vector<float>& valid_depth_mm) {
+  const LabelImage& labels = frame.labels;
+  const int width = labels.width, height = labels.height;
+  RDPN_CHECK(valid_depth_mm.size() == labels.pixel_count()) << "depth size";
+  RDPN_CHECK(visible.size() == frame.amodal.size()) << "visible masks";
+  std::vector<GtInfo> infos(frame.amodal.size());
+  for (size_t i = 0; i < infos.size(); ++i) {
+    const AmodalSilhouette& amodal = frame.amodal[i];
+    GtInfo& info = infos[i];
+    info.px_count_all = amodal.px_count_all;
+    info.bbox_obj = amodal.bbox_obj;
+    const PixelRect rect = in_image_box(amodal, width, height);
+    int valid = 0, visib = 0;
+    int u_min = width, v_min = height, u_max = -1, v_max = -1;
+    for (int v = rect.v0; v < rect.v1; ++v) {
+      const uint8_t* inside = amodal.mask.ptr<uint8_t>(v);
+      const uint8_t* seen = visible[i].ptr<uint8_t>(v);
+      const float* depth = valid_depth_mm.data() + static_cast<size_t>(v) * width;
+      for (int u = rect.u0; u < rect.u1; ++u) {
+        if (inside[u] && depth[u] > 0) ++valid;
+        if (!seen[u]) continue;
+        ++visib;
+        u_min = std::min(u_min, u);
+        u_max = std::max(u_max, u);
+        v_min = std::min(v_min, v);
+        v_max = std::max(v_max, v);
+      }
+    }
+    // Visible pixels lie inside the silhouette, so the box above saw all of them.
+    RDPN_CHECK(visib == cv::countNonZero(visible[i])) << "visible pixels outside the silhouette";
+    info.px_count_valid = valid;
+    info.px_count_visib = visib;
+    if (visib > 0) info.bbox_visib = {u_min, v_min, u_max - u_min, v_max - v_min};
+    info.visib_fract =
+        info.px_count_all > 0 ? static_cast<double>(info.px_count_visib) / info.px_count_all : 0.0;
+  }
+  return infos;
+}
+
+// --- the run -----------------------------------------------------------------------------------
+
+struct DatasetLabeler::Scene {
+  enum class State { kFresh, kInProgress, kComplete, kConflict };
+  int scene_id = 0;
+  ScenePaths paths;
+  SceneGt gt;
+  SceneCamera cameras;
+  int width = 0, height = 0;
+  std::vector<int> im_ids;         // sorted
+  std::vector<char> has_depth;     // per im_ids entry: depth/{im_id}.png exists
+  std::vector<char> label_exists;  // per im_ids entry: labels/{im_id}.exr exists
+  State state = State::kFresh;
+  bool write = false;                      // this run writes the scene
+  std::vector<std::vector<GtInfo>> infos;  // per im_ids entry
+  std::atomic<int> remaining{0};
+
+  fs::path marker() const { return paths.dir / kMarker; }
+};
+
+namespace {
+
+/// The size of the scene's images: its first rgb/, gray/ or depth/ image, else camera.json.
+void find_image_size(const fs::path& dataset_dir, const ScenePaths& paths, int first_im_id,
+                     int& width, int& height) {
+  const std::string stem = zero_padded6(first_im_id);
+  for (const char* folder : {"rgb", "gray", "depth"}) {
+    for (const char* ext : {".png", ".jpg", ".jpeg", ".tif"}) {
+      const fs::path file = paths.dir / folder / (stem + ext);
+      std::error_code error;
+      if (!fs::is_regular_file(file, error)) continue;
+      const cv::Mat image = read_image(file);
+      width = image.cols;
+      height = image.rows;
+      return;
+    }
+  }
+  const fs::path camera_file = dataset_dir / "camera.json";
+  std::error_code error;
+  if (fs::is_regular_file(camera_file, error)) {
+    const ImageCamera camera = read_camera_json(camera_file);
+    width = camera.intrinsics.width;
+    height = camera.intrinsics.height;
+    return;
+  }
+  throw_input_error(paths.dir.string(), "image size",
+                    "an image rgb/" + stem + ".png|jpg, gray/" + stem + ".png|jpg or depth/" +
+                        stem + ".png, or " + camera_file.string(),
+                    "none of them");
+}
+
+std::string known_ids(const ObjectDb& db) {
+  std::string text;
+  for (int id : db.ids()) text += (text.empty() ? "" : ", ") + std::to_string(id);
+  return text;
+}
+
+}  // namespace
+
+DatasetLabeler::DatasetLabeler(LabelsDatasetOptions options) : options_(std::move(options)) {
+  if (options_.models_dir.empty()) options_.models_dir = options_.dataset_dir / "models";
+  if (!(options_.visib_delta_mm >= 0) || !std::isfinite(options_.visib_delta_mm)) {
+    throw_input_error("visibility delta", "", "a finite number of mm >= 0",
+                      std::to_string(options_.visib_delta_mm));
+  }
+  const fs::path split_dir = options_.dataset_dir / options_.split;
+  std::error_code error;
+  if (!fs::is_directory(options_.dataset_dir, error)) {
+    throw_input_error(options_.dataset_dir.string(), "", "a BOP dataset folder", "no such folder");
+  }
+  if (!fs::is_directory(split_dir, error)) {
+    throw_input_error(split_dir.string(), "", "the split folder (DATASET/SPLIT)", "no such folder");
+  }
+  const std::vector<int> scene_ids = list_scene_ids(split_dir);
+  if (scene_ids.empty()) {
+    throw_input_error(split_dir.string(), "", "scene folders named by six digits (000000, ...)",
+                      "none");
+  }
+
+  // Scene files first (cheap), then the models.
+  for (int scene_id : scene_ids) {
+    auto scene = std::make_unique<Scene>();
+    scene->scene_id = scene_id;
+    scene->paths.dir = split_dir / zero_padded6(scene_id);
+    for (const fs::path& file : {scene->paths.scene_gt(), scene->paths.scene_camera()}) {
+      if (!fs::is_regular_file(file, error)) {
+        throw_input_error(file.string(), "",
+                          file.filename() == "scene_gt.json"
+                              ? "the scene's ground truth (BOP scene_gt.json)"
+                              : "the scene's cameras (BOP scene_camera.json: cam_K, depth_scale)",
+                          "no such file");
+      }
+    }
+    scene->gt = read_scene_gt(scene->paths.scene_gt());
+    for (const auto& item : scene->gt) scene->im_ids.push_back(item.first);
+    if (!scene->im_ids.empty()) {
+      find_image_size(options_.dataset_dir, scene->paths, scene->im_ids.front(), scene->width,
+                      scene->height);
+    }
+    scene->cameras = read_scene_camera(scene->paths.scene_camera(), scene->width, scene->height);
+    for (int im_id : scene->im_ids) {
+      if (!scene->cameras.count(im_id)) {
+        throw_input_error(scene->paths.scene_camera().string(), "im_id " + std::to_string(im_id),
+                          "an entry for every im_id of scene_gt.json", "none");
+      }
+    }
+    scenes_.push_back(std::move(scene));
+  }
+
+  db_ = std::make_unique<ObjectDb>(ObjectDb::load(options_.models_dir, options_.anchors_k));
+  for (const auto& scene : scenes_) {
+    for (const auto& [im_id, instances] : scene->gt) {
+      for (size_t i = 0; i < instances.size(); ++i) {
+        if (db_->contains(instances[i].obj_id)) continue;
+        throw_input_error(
+            scene->paths.scene_gt().string() + ": im_id " + std::to_string(im_id) + ", instance " +
+                std::to_string(i),
+            "obj_id", "an object of " + options_.models_dir.string() + " (" + known_ids(*db_) + ")",
+            std::to_string(instances[i].obj_id));
+      }
+    }
+  }
+
+  // What exists already.
+  std::vector<std::string> conflicts;
+  for (const auto& scene : scenes_) {
+    const std::set<std::string> masks = list_names(scene->paths.dir / "mask");
+    const std::set<std::string> visib = list_names(scene->paths.dir / "mask_visib");
+    const std::set<std::string> labels = list_names(scene->paths.dir / "labels");
+    const std::set<std::string> depths = list_names(scene->paths.dir / "depth");
+    size_t mask_count = 0, visib_count = 0, label_count = 0;
+    std::string example;
+    for (int im_id : scene->im_ids) {
+      const std::string stem = zero_padded6(im_id);
+      const bool label = labels.count(stem + ".exr") != 0;
+      scene->label_exists.push_back(label);
+      scene->has_depth.push_back(depths.count(stem + ".png") != 0);
+      label_count += label;
+      if (label && example.empty()) example = "labels/" + stem + ".exr";
+      for (size_t gt_id = 0; gt_id < scene->gt.at(im_id).size(); ++gt_id) {
+        const std::string name = stem + "_" + zero_padded6(static_cast<int>(gt_id)) + ".png";
+        if (masks.count(name)) {
+          ++mask_count;
+          if (example.empty()) example = "mask/" + name;
+        }
+        if (visib.count(name)) {
+          ++visib_count;
+          if (example.empty()) example = "mask_visib/" + name;
+        }
+      }
+    }
+    const bool gt_info = fs::exists(scene->paths.scene_gt_info(), error);
+    using State = Scene::State;
+    if (fs::exists(scene->marker(), error)) {
+      scene->state = State::kInProgress;
+    } else if (gt_info && label_count == scene->im_ids.size()) {
+      scene->state = State::kComplete;
+    } else if (!gt_info && mask_count + visib_count + label_count == 0) {
+      scene->state = State::kFresh;
+    } else {
+      scene->state = State::kConflict;
+      std::string found = zero_padded6(scene->scene_id) + "/: ";
+      std::vector<std::string> parts;
+      if (gt_info) parts.push_back("scene_gt_info.json");
+      if (mask_count) parts.push_back("mask/ (" + describe_count(mask_count, "file") + ")");
+      if (visib_count) parts.push_back("mask_visib/ (" + describe_count(visib_count, "file") + ")");
+      if (label_count) parts.push_back("labels/ (" + describe_count(label_count, "file") + ")");
+      for (size_t p = 0; p < parts.size(); ++p) found += (p ? ", " : "") + parts[p];
+      if (!example.empty()) found += ", e.g. " + example;
+      conflicts.push_back(found);
+    }
+    scene->write =
+        scene->state == State::kFresh || scene->state == State::kInProgress || options_.overwrite;
+  }
+  if (!conflicts.empty() && !options_.overwrite) {
+    std::string found;
+    const size_t shown = std::min<size_t>(conflicts.size(), 5);
+    for (size_t i = 0; i < shown; ++i) found += (i ? "; " : "") + conflicts[i];
+    if (conflicts.size() > shown) {
+      found += "; and " + describe_count(conflicts.size() - shown, "more scene");
+    }
+    throw_input_error(split_dir.string(), "existing files",
+                      "no mask/, mask_visib/, labels/ or scene_gt_info.json files where labels "
+                      "writes (complete scenes are skipped, interrupted runs resume; pass "
+                      "--overwrite to replace them); nothing was written",
+                      found);
+  }
+}
+
+DatasetLabeler::~DatasetLabeler() = default;
+
+int64_t DatasetLabeler::image_count() const {
+  int64_t count = 0;
+  for (const auto& scene : scenes_) count += static_cast<int64_t>(scene->im_ids.size());
+  return count;
+}
+
+LabelsRunSummary DatasetLabeler::run(Progress* progress) {
+  LabelsRunSummary summary;
+  summary.scenes = static_cast<int>(scenes_.size());
+  summary.images_total = image_count();
+  const LabelRenderer renderer(*db_);
+
+  // Prepare the scenes to write (serially): folders, markers, old label files under --overwrite.
+  struct Job {
+    Scene* scene;
+    size_t slot;
+    bool write;
+  };
+  std::vector<Job> jobs;
+  for (const auto& owned : scenes_) {
+    Scene& scene = *owned;
+    const std::string name = zero_padded6(scene.scene_id);
+    if (!scene.write) {
+      ++summary.scenes_skipped;
+      summary.notes.push_back("scene " + name + ": complete (scene_gt_info.json and " +
+                              describe_count(scene.im_ids.size(), "label file") +
+                              " exist), skipped");
+      if (progress) progress->advance(static_cast<long>(scene.im_ids.size()));
+      continue;
+    }
+    ++summary.scenes_written;
+    const bool resume = scene.state == Scene::State::kInProgress && !options_.overwrite;
+    for (const char* sub : {"mask", "mask_visib", "labels"}) {
+      ensure_writable_directory(scene.paths.dir / sub);
+      if (scene.state == Scene::State::kInProgress) remove_stale_temporaries(scene.paths.dir / sub);
+    }
+    if (!resume && scene.state != Scene::State::kFresh) {
+      // --overwrite: old label files go first, so an interrupted run resumes only new ones.
+      for (size_t slot = 0; slot < scene.im_ids.size(); ++slot) {
+        std::error_code ignored;
+        fs::remove(scene.paths.labels(scene.im_ids[slot]), ignored);
+        scene.label_exists[slot] = false;
+      }
+    }
+    write_marker(scene.marker());
+    int64_t complete = 0;
+    for (size_t slot = 0; slot < scene.im_ids.size(); ++slot) {
+      const bool write = !(resume && scene.label_exists[slot]);
+      complete += !write;
+      jobs.push_back({&scene, slot, write});
+    }
+    if (resume) {
+      ++summary.scenes_resumed;
+      summary.images_resumed += complete;
+      summary.notes.push_back("scene " + name + ": resumed, " + std::to_string(complete) + " of " +
+                              std::to_string(scene.im_ids.size()) + " images were complete");
+    }
+    scene.infos.assign(scene.im_ids.size(), {});
+    scene.remaining = static_cast<int>(scene.im_ids.size());
+  }
+
+  std::atomic<int64_t> bop19{0}, partition{0};
+  auto finish_scene = [&](Scene& scene) {
+    SceneGtInfo info;
+    for (size_t slot = 0; slot < scene.im_ids.size(); ++slot) {
+      info[scene.im_ids[slot]] = scene.infos[slot];
+    }
+    write_scene_gt_info(scene.paths.scene_gt_info(), info);
+    std::error_code ignored;
+    fs::remove(scene.marker(), ignored);
+  };
+  // Scenes without images are finished at once.
+  for (const auto& owned : scenes_) {
+    if (owned->write && owned->im_ids.empty()) finish_scene(*owned);
+  }
+
+  tbb::parallel_for(size_t{0}, jobs.size(), [&](size_t j) {
+    const Job& job = jobs[j];
+    Scene& scene = *job.scene;
+    const int im_id = scene.im_ids[job.slot];
+    const ImageCamera& camera = scene.cameras.at(im_id);
+    const std::vector<GtInstance>& instances = scene.gt.at(im_id);
+    const int count = static_cast<int>(instances.size());
+    const RenderedFrame frame = renderer.render(camera.intrinsics, instances);
+
+    std::vector<float> measured;
+    if (scene.has_depth[job.slot]) {
+      measured = read_measured_depth(scene.paths.depth(im_id), camera.depth_scale, scene.width,
+                                     scene.height);
+    }
+    bool use_bop19 = false;
+    if (!measured.empty()) {
+      use_bop19 = options_.visibility == VisibilityMode::kBop19 ||
+                  (options_.visibility == VisibilityMode::kAuto &&
+                   !depth_is_rendered(measured, frame.labels.depth_mm, camera.depth_scale));
+    }
+    const std::vector<cv::Mat> visible =
+        use_bop19 ? bop19_visible_masks(renderer, camera.intrinsics, instances, frame, measured,
+                                        options_.visib_delta_mm)
+                  : partition_masks(frame.labels, count);
+    scene.infos[job.slot] =
+        frame_gt_info(frame, visible, measured.empty() ? frame.labels.depth_mm : measured);
+
+    if (job.write) {
+      tbb::parallel_for(0, count, [&](int gt_id) {
+        write_image(scene.paths.mask(im_id, gt_id), frame.amodal[gt_id].mask);
+        write_image(scene.paths.mask_visib(im_id, gt_id), visible[gt_id]);
+      });
+      write_label_exr(scene.paths.labels(im_id), frame.labels);  // last: the image is complete
+      (use_bop19 ? bop19 : partition).fetch_add(1);
+    }
+    if (--scene.remaining == 0) finish_scene(scene);
+    if (progress) progress->advance();
+  });
+
+  for (const Job& job : jobs) summary.images_written += job.write;
+  summary.images_bop19 = bop19;
+  summary.images_partition = partition;
+  return summary;
+}
+
+LabelsRunSummary label_dataset(const LabelsDatasetOptions& options, Progress* progress) {
+  DatasetLabeler labeler(options);
+  return labeler.run(progress);
+}
+
+}  // namespace rdpn

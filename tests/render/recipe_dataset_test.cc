@@ -1,0 +1,291 @@
+// Recipe datasets (recipe_dataset.h) end to end on small analytic models and tiny images:
+// byte-identical output across thread counts, shard splits and scene ranges; a run killed with
+// SIGKILL and resumed gives the bytes of an uninterrupted one; scenes follow the recipe (counts,
+// resting bodies, cameras on the shell, upright and flying modes); noise-free output passes
+// `rdpn-render verify`; the contact sheet; and the LM-O recipe's physics (skips without LM-O).
+#include <fcntl.h>
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdlib>
+#include <fstream>
+#include <map>
+#include <sstream>
+#include <thread>
+
+#include "render/image_io.h"
+#include "render/label_file.h"
+#include "render/object_db.h"
+#include "render/recipe.h"
+#include "render/recipe_dataset.h"
+#include "tests/render/test_meshes.h"
+#include "tests/render/test_paths.h"
+
+namespace rdpn {
+namespace {
+namespace fs = std::filesystem;
+
+std::map<std::string, std::string> read_tree(const fs::path& root) {
+  std::map<std::string, std::string> files;
+  for (const auto& entry : fs::recursive_directory_iterator(root)) {
+    if (!entry.is_regular_file()) continue;
+    std::ifstream in(entry.path(), std::ios::binary);
+    std::ostringstream bytes;
+    bytes << in.rdbuf();
+    files[fs::relative(entry.path(), root).string()] = bytes.str();
+  }
+  return files;
+}
+
+void expect_same_tree(const fs::path& a, const fs::path& b) {
+  const auto ta = read_tree(a), tb = read_tree(b);
+  EXPECT_EQ(ta.size(), tb.size()) << a << " vs " << b;
+  for (const auto& [path, bytes] : ta) {
+    ASSERT_TRUE(tb.count(path)) << path << " missing in " << b;
+    EXPECT_TRUE(bytes == tb.at(path)) << path << " differs: " << a << " vs " << b;
+  }
+}
+
+int run(const std::string& arguments) {
+  return std::system(
+      (test::render_binary().string() + " " + arguments + " > /dev/null 2>&1").c_str());
+}
+
+// Tiny images, few bodies: a scene takes a fraction of a second.
+const char* kRecipe = R"(seed: 5
+split: train_pbr
+scenes: 4
+views: 2
+targets: {models: models, per_scene: [2, 3]}
+distractors: {shapes_per_scene: [1, 2], shape_size_mm: [30, 60]}
+placement:
+  mode: physics
+  room: {size_mm: 1500, wall_height_mm: 800}
+  physics: {drop_area_mm: 150, drop_height_mm: [30, 200], max_time_s: 3}
+camera:
+  intrinsics: lmo
+  image_size: [64, 48]
+  radius_mm: [400, 700]
+  elevation_deg: [20, 80]
+  min_distance_mm: 150
+lights:
+  area: {count: 1, height_mm: [700, 800]}
+  point: {count: 1, radius_mm: [500, 700]}
+render: {spp: 2}
+sensor:
+  depth: {model: structured_light, random_dropout: 0.05}
+  color: {noise_sigma: [0, 2], blur_sigma_px: [0, 0.5], jpeg_quality: [85, 95]}
+)";
+
+class RecipeDataset : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = test::fresh_temp_dir();
+    ObjectDb db;
+    db.add(test::make_model(1, test::make_box(60, 40, 30), 8));
+    db.add(test::make_model(2, test::make_uv_sphere(25, 24, 12), 8));
+    db.add(test::make_model(3, test::make_box(90, 30, 30), 8));
+    db.save(dir_ / "models");
+    write_recipe(kRecipe);
+  }
+  void write_recipe(const std::string& text, const std::string& name = "r.yaml") const {
+    std::ofstream(dir_ / name) << text;
+  }
+  std::string scenes(const fs::path& out, const std::string& extra) const {
+    return "scenes --recipe " + (dir_ / "r.yaml").string() + " --out " + out.string() + " " + extra;
+  }
+  Recipe recipe() const { return load_recipe(dir_ / "r.yaml"); }
+  fs::path dir_;
+};
+
+TEST_F(RecipeDataset, ByteIdenticalAcrossThreadsShardsAndRanges) {
+  ASSERT_EQ(run(scenes(dir_ / "one", "--threads 1")), 0);
+  ASSERT_EQ(run(scenes(dir_ / "two", "--threads 2")), 0);
+  for (const char* shard : {"0/3", "1/3", "2/3"}) {
+    ASSERT_EQ(run(scenes(dir_ / "shards", std::string("--threads 2 --shard ") + shard)), 0);
+  }
+  ASSERT_EQ(run(scenes(dir_ / "ranges", "--scenes 2:3")), 0);
+  ASSERT_EQ(run(scenes(dir_ / "ranges", "--scenes 0:1 --threads 1")), 0);
+  const fs::path scene = dir_ / "one" / "train_pbr" / "000003";
+  for (const char* file : {"scene_gt.json", "scene_camera.json", "scene_gt_info.json",
+                           "rgb/000001.png", "depth/000001.png", "mask/000001_000000.png",
+                           "mask_visib/000000_000000.png", "labels/000000.exr"}) {
+    EXPECT_TRUE(fs::exists(scene / file)) << file;
+  }
+  EXPECT_TRUE(fs::exists(dir_ / "one" / "models" / "models_info.json"));
+  EXPECT_TRUE(fs::exists(dir_ / "one" / "camera.json"));
+  expect_same_tree(dir_ / "one", dir_ / "two");
+  expect_same_tree(dir_ / "one", dir_ / "shards");
+  expect_same_tree(dir_ / "one", dir_ / "ranges");
+  // Another seed, other scenes.
+  ASSERT_EQ(run(scenes(dir_ / "seed", "--scenes 0 --seed 6")), 0);
+  EXPECT_NE(read_tree(dir_ / "seed").at("train_pbr/000000/scene_gt.json"),
+            read_tree(dir_ / "one").at("train_pbr/000000/scene_gt.json"));
+}
+
+TEST_F(RecipeDataset, KilledRunResumedGivesTheSameBytes) {
+  write_recipe(
+      std::string(kRecipe).replace(std::string(kRecipe).find("scenes: 4"), 9, "scenes: 8"));
+  const fs::path out = dir_ / "killed";
+  const std::string binary = test::render_binary().string();
+  const std::string recipe_file = (dir_ / "r.yaml").string();
+  const pid_t pid = fork();
+  ASSERT_GE(pid, 0);
+  if (pid == 0) {
+    const int null = ::open("/dev/null", O_WRONLY);
+    ::dup2(null, 1);
+    ::dup2(null, 2);
+    ::execl(binary.c_str(), binary.c_str(), "scenes", "--recipe", recipe_file.c_str(), "--out",
+            out.c_str(), "--threads", "1", static_cast<char*>(nullptr));
+    ::_exit(127);
+  }
+  // Kill it (SIGKILL: no clean-up) as soon as its first scene is complete.
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
+  while (!fs::exists(out / "train_pbr" / "000000") && std::chrono::steady_clock::now() < deadline) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(2));
+  }
+  ::kill(pid, SIGKILL);
+  int status = 0;
+  ::waitpid(pid, &status, 0);
+  int complete = 0;
+  for (int s = 0; s < 8; ++s) complete += fs::exists(out / "train_pbr" / zero_padded6(s)) ? 1 : 0;
+  EXPECT_GE(complete, 1);
+  EXPECT_LT(complete, 8) << "the run finished before it could be killed";
+  ASSERT_EQ(run(scenes(out, "--threads 2")), 0);  // resume
+  ASSERT_EQ(run(scenes(dir_ / "straight", "--threads 2")), 0);
+  expect_same_tree(dir_ / "straight", out);
+}
+
+TEST_F(RecipeDataset, ScenesFollowTheRecipe) {
+  const Recipe r = recipe();
+  const RecipeRenderer renderer(r);
+  for (int scene_id = 0; scene_id < 3; ++scene_id) {
+    SCOPED_TRACE("scene " + std::to_string(scene_id));
+    const RecipeScene scene = renderer.sample_scene(scene_id);
+    EXPECT_GE(scene.obj_ids.size(), 1u);
+    EXPECT_LE(scene.obj_ids.size(), 3u);
+    EXPECT_LE(scene.placement.resting.max_penetration_mm, 1.0);
+    EXPECT_GE(scene.placement.resting.lowest_z_mm, -1.0);
+    EXPECT_EQ(scene.placement.resting.outside_room_mm, 0);
+    ASSERT_GE(scene.extras.size(), 5u + 1u);  // floor, 4 walls, >= 1 shape
+    ASSERT_EQ(scene.cam_from_world.size(), 2u);
+    for (const Pose& cam_from_world : scene.cam_from_world) {
+      const Eigen::Vector3d centre = cam_from_world.inverse().t_mm;  // shell centre: the origin
+      EXPECT_GE(centre.norm(), r.camera.radius_mm.min - 1e-6);
+      EXPECT_LE(centre.norm(), r.camera.radius_mm.max + 1e-6);
+      const double elevation = std::asin(centre.z() / centre.norm()) * 180 / M_PI;
+      EXPECT_GE(elevation, r.camera.elevation_deg.min - 1e-6);
+      EXPECT_LE(elevation, r.camera.elevation_deg.max + 1e-6);
+      // Looking at the objects: the drop area lies ahead of the camera.
+      EXPECT_GT(cam_from_world.apply(Eigen::Vector3d::Zero()).z(), 0);
+    }
+    const RenderedFrame frame = renderer.render_labels(scene, 0);
+    int labelled = 0;
+    for (uint32_t id : frame.labels.instance) labelled += id != 0 ? 1 : 0;
+    EXPECT_GT(labelled, 0) << "no target in view";
+  }
+}
+
+TEST_F(RecipeDataset, UprightAndFlyingModes) {
+  Recipe r = recipe();
+  r.placement.mode = PlacementMode::kUpright;
+  r.placement.upright.table_height_mm = 500;
+  r.placement.upright.min_spacing_mm = 15;
+  r.targets.per_scene = {3, 3};
+  const RecipeRenderer upright(r);
+  const RecipeScene scene = upright.sample_scene(0);
+  ASSERT_EQ(scene.obj_ids.size(), 3u);
+  for (size_t i = 0; i < scene.obj_ids.size(); ++i) {
+    const Pose& pose = scene.world_from_obj[i];
+    EXPECT_NEAR((pose.R.col(2) - Eigen::Vector3d::UnitZ()).norm(), 0, 1e-12);  // object +z up
+    double lowest = 1e300;
+    for (const Eigen::Vector3f& v : upright.targets().at(scene.obj_ids[i]).mesh.vertices_mm) {
+      lowest = std::min(lowest, pose.apply(v.cast<double>()).z());
+    }
+    EXPECT_NEAR(lowest, 500, 1e-9);  // standing on the table top
+    for (size_t j = 0; j < i; ++j) {
+      EXPECT_GT((pose.t_mm - scene.world_from_obj[j].t_mm).head<2>().norm(), 15);
+    }
+  }
+  r.placement.mode = PlacementMode::kFlying;
+  r.placement.room.enabled = false;
+  r.camera.elevation_deg = {-90, 90};
+  const RecipeRenderer flying(r);
+  const RecipeScene floating = flying.sample_scene(0);
+  EXPECT_EQ(floating.placement.surfaces.size(), 0u);
+  for (const SceneExtra& extra : floating.extras) EXPECT_NE(extra.mesh, -1);
+  EXPECT_EQ(floating.obj_ids.size(), 3u);
+}
+
+TEST_F(RecipeDataset, NoiseFreeOutputPassesVerifyAndNoiseStaysOutOfTheLabels) {
+  std::string text = kRecipe;
+  text.replace(text.find("scenes: 4"), 9, "scenes: 2");
+  const size_t sensor = text.find("sensor:");
+  write_recipe(text.substr(0, sensor) + "sensor: {depth: none}\n", "clean.yaml");
+  ASSERT_EQ(run("scenes --recipe " + (dir_ / "clean.yaml").string() + " --out " +
+                (dir_ / "clean").string()),
+            0);
+  EXPECT_EQ(run("verify --dataset " + (dir_ / "clean").string() + " --split train_pbr"), 0);
+  // With depth noise, the PNG depth is noisy and the label file keeps the clean depth.
+  ASSERT_EQ(run(scenes(dir_ / "noisy", "--scenes 0:1")), 0);
+  const ScenePaths clean{dir_ / "clean" / "train_pbr" / "000000"};
+  const ScenePaths noisy{dir_ / "noisy" / "train_pbr" / "000000"};
+  const LabelImage a = read_label_exr(clean.labels(0)), b = read_label_exr(noisy.labels(0));
+  EXPECT_EQ(a.depth_mm, b.depth_mm);
+  const std::vector<float> png = read_depth_mm(noisy.depth(0), 0.1, 64, 48);
+  int differ = 0;
+  for (size_t i = 0; i < png.size(); ++i) differ += std::abs(png[i] - b.depth_mm[i]) > 0.1f;
+  EXPECT_GT(differ, 20);
+}
+
+TEST_F(RecipeDataset, ContactSheetHasARowPerFrame) {
+  ASSERT_EQ(run(scenes(dir_ / "data", "--scenes 0:1")), 0);
+  const fs::path sheet = dir_ / "sheet.png";
+  ASSERT_EQ(run("preview --dataset " + (dir_ / "data").string() +
+                " --split train_pbr --images 3 --width 64 --out " + sheet.string()),
+            0);
+  const cv::Mat image = read_image(sheet);
+  EXPECT_EQ(image.cols, 4 * 64);
+  EXPECT_EQ(image.rows, 3 * 48);
+  EXPECT_NE(run("preview --dataset " + (dir_ / "data").string() + " --split nope --out " +
+                sheet.string()),
+            0);
+}
+
+TEST_F(RecipeDataset, BadRecipesAndOptionsAreClearErrors) {
+  write_recipe("targets: {models: models}\ncamera: {radius_mm: [5, 1]}\n", "bad.yaml");
+  const std::string log = (dir_ / "log.txt").string();
+  const std::string base =
+      test::render_binary().string() + " scenes --out " + (dir_ / "o").string();
+  EXPECT_NE(
+      std::system(
+          (base + " --recipe " + (dir_ / "bad.yaml").string() + " > " + log + " 2>&1").c_str()),
+      0);
+  std::ifstream in(log);
+  const std::string message((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  EXPECT_NE(message.find("bad.yaml"), std::string::npos) << message;
+  EXPECT_NE(message.find("camera.radius_mm"), std::string::npos) << message;
+  EXPECT_NE(run(scenes(dir_ / "o", "--shard 3/3")), 0);
+  EXPECT_NE(run(scenes(dir_ / "o", "--scenes 2:9")), 0);
+  EXPECT_NE(run(scenes(dir_ / "o", "--views 3")), 0);
+  EXPECT_FALSE(fs::exists(dir_ / "o" / "train_pbr" / "000000"));
+}
+
+TEST(RecipeLmo, LmoPbrScenesRestWithoutInterpenetration) {
+  RDPN_SKIP_WITHOUT_LMO();
+  const Recipe r = load_recipe(test::source_dir() / "scenes" / "lmo_pbr.yaml");
+  const RecipeRenderer renderer(r);
+  const RecipeScene scene = renderer.sample_scene(0);
+  EXPECT_GE(scene.obj_ids.size(), 7u);
+  EXPECT_LE(scene.placement.resting.max_penetration_mm, 1.0);
+  EXPECT_GE(scene.placement.resting.lowest_z_mm, -1.0);
+  EXPECT_EQ(scene.placement.resting.outside_room_mm, 0);
+  EXPECT_EQ(scene.cam_from_world.size(), 25u);
+}
+
+}  // namespace
+}  // namespace rdpn

@@ -458,6 +458,8 @@ int64_t DatasetLabeler::image_count() const {
 }
 
 LabelsRunSummary DatasetLabeler::run(Progress* progress) {
+  RDPN_CHECK(!ran_) << "DatasetLabeler::run called twice";
+  ran_ = true;
   LabelsRunSummary summary;
   summary.scenes = static_cast<int>(scenes_.size());
   summary.images_total = image_count();

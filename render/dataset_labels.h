@@ -105,8 +105,9 @@ class DatasetLabeler {
 
   /// Images of the split (what `progress` counts).
   int64_t image_count() const;
-  /// Renders and writes; `progress` advances once per image (skipped ones included). Throws
-  /// rdpn::Error for a depth PNG of the wrong size or type (the scene stays resumable).
+  /// Renders and writes (once per DatasetLabeler); `progress` advances once per image (skipped
+  /// ones included). Throws rdpn::Error for a depth PNG of the wrong size or type (the scene
+  /// stays resumable).
   LabelsRunSummary run(Progress* progress = nullptr);
 
  private:
@@ -114,6 +115,7 @@ class DatasetLabeler {
   LabelsDatasetOptions options_;
   std::unique_ptr<ObjectDb> db_;
   std::vector<std::unique_ptr<Scene>> scenes_;
+  bool ran_ = false;
 };
 
 /// DatasetLabeler(options).run(progress).

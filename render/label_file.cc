@@ -110,9 +110,11 @@ void check_sizes(const LabelImage& labels) {
 // preprocessing (bytes split into even and odd halves, then differences + 128); a chunk whose
 // stream would not be smaller than its pixel bytes holds the pixel bytes themselves, as OpenEXR
 // does. The zlib stream is made here, not by zlib: one dynamic-Huffman deflate block of literals
-// and distance-1 matches (runs), which is what zlib's Z_RLE strategy emits. Label files are mostly
-// zero (runs after preprocessing), so this is as small as zlib level 1 (within 3 %) and several
-// times faster. Any zlib inflater, hence any OpenEXR reader, decodes it.
+// and distance-1 matches (runs), which is what zlib's Z_RLE strategy emits; chunks of zeros only
+// (background) reuse one stream per size. Label files are mostly zero (runs after the
+// preprocessing), so the files are about 3 % larger than with zlib level 1 and 10 % larger than
+// with OpenEXR's default (level 4), and written about 10 times faster (LM-O frames:
+// tests/bench/labels_bench.cc). Any zlib inflater, hence any OpenEXR reader, decodes them.
 
 constexpr int kZipLines = 16;  // scan lines per ZIP chunk (OpenEXR's ZIP_COMPRESSION)
 

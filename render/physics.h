@@ -65,7 +65,7 @@ struct PhysicsOptions {
   double min_time_s = 1.0, max_time_s = 6.0;
   // At rest: over each window of check_interval_s, every body moved and turned less than these
   // mean speeds allow (resting contacts jitter in place: velocities are not a good test).
-  double rest_linear_mm_s = 5, rest_angular_deg_s = 5;
+  double rest_linear_mm_s = 10, rest_angular_deg_s = 6;  // BlenderProc's: 1 cm, 0.1 rad per s
   double check_interval_s = 0.25;
   double friction = 0.9, restitution = 0;
   double linear_damping = 0.6, angular_damping = 0.6;

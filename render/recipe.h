@@ -58,7 +58,7 @@ struct PhysicsSpec {
   double time_step_s = 1.0 / 240;  // fixed step
   double min_time_s = 1.0, max_time_s = 6.0;
   // At rest: over a window of check_interval_s every body's mean speed below both.
-  double rest_linear_mm_s = 5, rest_angular_deg_s = 5;
+  double rest_linear_mm_s = 10, rest_angular_deg_s = 6;  // BlenderProc's: 1 cm, 0.1 rad per s
   double check_interval_s = 0.25;
   double friction = 0.9, restitution = 0;
   double rolling_friction_mm = 1.0, spinning_friction_mm = 1.0;

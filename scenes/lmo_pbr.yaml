@@ -59,7 +59,7 @@ lights:
 
 render:
   shading: pbr
-  spp: 16
+  spp: 8
   shadows: true
   area_light_samples: 1
   tone_map: aces

@@ -2,7 +2,7 @@
 # The main job on the bundled default: set-up, the object database of assets/, a small dataset
 # rendered with exact labels, and its verification with a picture report.
 #   OUT (default: out/)   where everything is written
-#   SCENES, VIEWS, SEED   size and seed of the dataset (defaults 4, 5, 1)
+#   SEED                  master seed of the dataset (default 1)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/setup.sh
@@ -13,10 +13,14 @@ RENDER="$BUILD_DIR/render/rdpn-render"
 echo "== object database from assets/ -> $OUT/dataset/models"
 "$RENDER" models --in assets --symmetries assets/symmetries.json --out "$OUT/dataset/models"
 
-echo "== rendering ${SCENES:-4} scenes x ${VIEWS:-5} views -> $OUT/dataset/train_synt"
-"$RENDER" scenes --models "$OUT/dataset/models" --out "$OUT/dataset" --split train_synt \
-  --scenes "${SCENES:-4}" --views "${VIEWS:-5}" --objects 3:5 --seed "${SEED:-1}"
+echo "== rendering scenes/small.yaml (physics drops in a room, PBR shading) -> $OUT/dataset/train_pbr"
+"$RENDER" scenes --recipe scenes/small.yaml --models "$OUT/dataset/models" --out "$OUT/dataset" \
+  --seed "${SEED:-1}"
+
+echo "== contact sheet -> $OUT/report/contact_sheet.png"
+mkdir -p "$OUT/report"
+"$RENDER" preview --dataset "$OUT/dataset" --split train_pbr --out "$OUT/report/contact_sheet.png"
 
 echo "== verifying the labels -> $OUT/report"
-"$RENDER" verify --dataset "$OUT/dataset" --split train_synt --report "$OUT/report"
+"$RENDER" verify --dataset "$OUT/dataset" --split train_pbr --report "$OUT/report"
 echo "report: $OUT/report/index.md"

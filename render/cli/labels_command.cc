@@ -2,6 +2,7 @@
 // existing BOP split at its ground-truth poses (render/dataset_labels.h).
 #include <tbb/global_control.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <memory>
 #include <string>
@@ -60,7 +61,11 @@ Command add_labels_command(CLI::App& app) {
     Progress progress("labels", static_cast<long>(labeler.image_count()), "images");
     const LabelsRunSummary summary = labeler.run(&progress);
     progress.finish();
-    for (const std::string& note : summary.notes) std::printf("%s\n", note.c_str());
+    const size_t shown = std::min<size_t>(summary.notes.size(), 20);
+    for (size_t i = 0; i < shown; ++i) std::printf("%s\n", summary.notes[i].c_str());
+    if (summary.notes.size() > shown) {
+      std::printf("... and %zu more scenes skipped or resumed\n", summary.notes.size() - shown);
+    }
     std::printf(
         "labels: %lld images written in %d of %d scenes (%lld complete images resumed, %d "
         "complete scenes skipped); mask_visib: %lld bop19 (delta %g mm), %lld instance-id "

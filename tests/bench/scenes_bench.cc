@@ -9,14 +9,14 @@
 //   throughput  scenes rendered in parallel as `rdpn-render scenes` does (render_recipe_dataset)
 //               vs. labels-only frames of the same scenes, also scenes in parallel;
 //   stages      one scene at a time: physics + cameras, label pass, PBR, sensor noise, writing.
+#include <sys/resource.h>
 #include <tbb/global_control.h>
 #include <tbb/parallel_for.h>
 
-#include <atomic>
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
-#include <mutex>
 #include <string>
 
 #include "render/dataset_writer.h"
@@ -31,6 +31,15 @@ namespace {
 
 double seconds_since(Clock::time_point start) {
   return std::chrono::duration<double>(Clock::now() - start).count();
+}
+
+// CPU seconds of this process (all threads): on a shared machine wall time measures the others'
+// load too; CPU time / threads is what the run would take on idle cores.
+double cpu_seconds() {
+  rusage usage{};
+  getrusage(RUSAGE_SELF, &usage);
+  return usage.ru_utime.tv_sec + usage.ru_stime.tv_sec +
+         1e-6 * (usage.ru_utime.tv_usec + usage.ru_stime.tv_usec);
 }
 
 // The labels-only frame: label pass + amodal masks, files without rgb, clean depth.
@@ -74,21 +83,24 @@ int main(int argc, char** argv) try {
   run.dataset_dir = out / "full";
   run.last_scene = scenes - 1;
   Clock::time_point start = Clock::now();
+  double cpu = cpu_seconds();
   rdpn::render_recipe_dataset(recipe, run);
-  const double full_s = seconds_since(start);
+  const double full_s = seconds_since(start), full_cpu = cpu_seconds() - cpu;
   const int images = scenes * recipe.views;
 
   // Labels-only frames of the same scenes (the scene sampling, physics included, timed apart).
   const rdpn::RecipeRenderer renderer(recipe);
   std::vector<rdpn::RecipeScene> sampled(scenes);
   start = Clock::now();
+  cpu = cpu_seconds();
   tbb::parallel_for(0, scenes, [&](int s) { sampled[s] = renderer.sample_scene(s); });
-  const double sample_s = seconds_since(start);
+  const double sample_s = seconds_since(start), sample_cpu = cpu_seconds() - cpu;
   start = Clock::now();
+  cpu = cpu_seconds();
   tbb::parallel_for(0, scenes, [&](int s) {
     write_labels_only_scene(renderer, sampled[s], out / "labels" / recipe.split);
   });
-  const double labels_s = seconds_since(start);
+  const double labels_s = seconds_since(start), labels_cpu = cpu_seconds() - cpu;
   std::printf("throughput (scenes in parallel):\n");
   std::printf("  everything written     %7.2f frames/s  (%.3f s/frame, physics included)\n",
               images / full_s, full_s / images);
@@ -97,8 +109,14 @@ int main(int argc, char** argv) try {
   std::printf("  labels-only + physics  %7.2f frames/s\n", images / (labels_s + sample_s));
   std::printf("  ratio full / labels-only: %.1fx (%.1fx with physics in both)\n", full_s / labels_s,
               full_s / (labels_s + sample_s));
+  std::printf(
+      "CPU time (all threads): everything %.2f s/frame, labels-only %.3f s/frame, physics %.2f "
+      "s/scene;\n  on %d idle cores that is %.2f vs %.1f frames/s (ratio %.1fx)\n",
+      full_cpu / images, labels_cpu / images, sample_cpu / scenes, threads,
+      threads * images / full_cpu, threads * images / labels_cpu, full_cpu / labels_cpu);
 
-  // Stages, one scene at a time (parallel inside each stage).
+  // Stages, one scene at a time (parallel inside each stage), the first 5 views of each scene.
+  const int stage_views = std::min(recipe.views, 5);
   double t_sample = 0, t_labels = 0, t_view = 0, t_write = 0;
   int removed = 0, kept_targets = 0;
   double physics_time = 0;
@@ -110,7 +128,7 @@ int main(int argc, char** argv) try {
     kept_targets += static_cast<int>(scene.obj_ids.size());
     physics_time += scene.placement.simulation.simulated_s;
     rdpn::SceneWriter writer(out / "stages" / recipe.split, s);
-    for (int view = 0; view < recipe.views; ++view) {
+    for (int view = 0; view < stage_views; ++view) {
       start = Clock::now();
       renderer.render_labels(scene, view);
       t_labels += seconds_since(start);
@@ -123,13 +141,15 @@ int main(int argc, char** argv) try {
     }
     writer.finish();
   }
-  std::printf("stages (one scene at a time), per frame:\n");
-  std::printf("  scene sampling + physics %7.1f ms/frame (%.0f ms/scene, %.2f s simulated/scene)\n",
-              1e3 * t_sample / images, 1e3 * t_sample / scenes, physics_time / scenes);
-  std::printf("  label pass + amodal      %7.1f ms\n", 1e3 * t_labels / images);
-  std::printf("  labels + PBR + noise     %7.1f ms (PBR + noise ~ %.1f ms)\n",
-              1e3 * t_view / images, 1e3 * (t_view - t_labels) / images);
-  std::printf("  writing every file       %7.1f ms\n", 1e3 * t_write / images);
+  const int stage_images = scenes * stage_views;
+  std::printf("stages (one scene at a time, %d views each):\n", stage_views);
+  std::printf(
+      "  scene sampling + physics %7.1f ms/scene (%.2f s simulated), %.1f ms/frame at %d views\n",
+      1e3 * t_sample / scenes, physics_time / scenes, 1e3 * t_sample / images, recipe.views);
+  std::printf("  label pass + amodal      %7.1f ms/frame\n", 1e3 * t_labels / stage_images);
+  std::printf("  labels + PBR + noise     %7.1f ms/frame (PBR + noise ~ %.1f ms)\n",
+              1e3 * t_view / stage_images, 1e3 * (t_view - t_labels) / stage_images);
+  std::printf("  writing every file       %7.1f ms/frame\n", 1e3 * t_write / stage_images);
   std::printf("  targets kept %.2f/scene, bodies removed %.2f/scene\n",
               double(kept_targets) / scenes, double(removed) / scenes);
   fs::remove_all(out);

@@ -1,5 +1,10 @@
 // rdpn-render labels (render/dataset_labels.h): label files of existing BOP splits.
 #include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <OpenEXR/ImfChannelList.h>
+#include <OpenEXR/ImfHeader.h>
+#include <OpenEXR/ImfOutputFile.h>
 
 #include <array>
 #include <cmath>
@@ -105,17 +110,32 @@ GtInstance at(int obj_id, double x, double y, double z) {
 
 class LabelsScenes : public ::testing::Test {
  protected:
-  void SetUp() override {
-    dir_ = test::fresh_temp_dir();
+  /// Models and a split rendered by `rdpn-render scenes`, made once for the suite.
+  static void SetUpTestSuite() {
+    suite_dir_ = new fs::path(fs::temp_directory_path() /
+                              ("rdpn-test-" + std::to_string(::getpid()) + "-LabelsScenes"));
+    fs::remove_all(*suite_dir_);
     ObjectDb db;
     db.add(test::make_model(1, test::make_box(70, 50, 30), 16));
     db.add(test::make_model(2, test::make_uv_sphere(35, 48, 24), 16));
     db.add(test::make_model(3, test::make_box(110, 30, 30), 16));
-    db.save(dir_ / "models");
-    const Outcome scenes =
-        run_cli("scenes --models " + (dir_ / "models").string() + " --out " +
-                (dir_ / "reference").string() + " --scenes 2 --views 3 --objects 3 --seed 11");
-    ASSERT_EQ(scenes.exit_code, 0) << scenes.output;
+    db.save(*suite_dir_ / "models");
+    const Outcome scenes = run_cli("scenes --models " + (*suite_dir_ / "models").string() +
+                                   " --out " + (*suite_dir_ / "reference").string() +
+                                   " --scenes 2 --views 3 --objects 3 --seed 11");
+    if (scenes.exit_code != 0) suite_error_ = new std::string(scenes.output);
+  }
+  static void TearDownTestSuite() {
+    fs::remove_all(*suite_dir_);
+    delete suite_dir_;
+    delete suite_error_;
+    suite_dir_ = nullptr;
+    suite_error_ = nullptr;
+  }
+  void SetUp() override {
+    ASSERT_EQ(suite_error_, nullptr) << *suite_error_;
+    dir_ = test::fresh_temp_dir();
+    fs::copy(*suite_dir_, dir_, fs::copy_options::recursive);
     fs::copy(dir_ / "reference", dir_ / "data", fs::copy_options::recursive);
     split_ = dir_ / "data" / "train_synt";
     for (int scene : {0, 1}) strip(scene);
@@ -138,7 +158,12 @@ class LabelsScenes : public ::testing::Test {
     return options;
   }
   fs::path dir_, split_;
+  static fs::path* suite_dir_;
+  static std::string* suite_error_;
 };
+
+fs::path* LabelsScenes::suite_dir_ = nullptr;
+std::string* LabelsScenes::suite_error_ = nullptr;
 
 TEST_F(LabelsScenes, ReproducesTheScenesFilesByteForByte) {
   const Outcome outcome = run_cli(labels_command());
@@ -602,6 +627,55 @@ TEST(LabelsEncoders, LabelFilesReadBackExactly) {
     write_label_exr(dir / "l.exr", labels);
     EXPECT_TRUE(labels_equal(read_label_exr(dir / "l.exr"), labels)) << trial;
   }
+}
+
+/// Bytes of a single-part scanline EXR up to the end of its header (after the null byte).
+size_t exr_header_size(const std::string& bytes) {
+  size_t at = 8;
+  while (at < bytes.size() && bytes[at] != '\0') {
+    at += std::strlen(bytes.c_str() + at) + 1;  // name
+    at += std::strlen(bytes.c_str() + at) + 1;  // type
+    int32_t size = 0;
+    std::memcpy(&size, bytes.data() + at, 4);
+    at += 4 + static_cast<size_t>(size);
+  }
+  return at + 1;
+}
+
+TEST(LabelsEncoders, LabelFileHeaderIsOpenExrsOwn) {
+  const fs::path dir = test::fresh_temp_dir();
+  LabelImage labels;
+  labels.resize(37, 21);
+  labels.instance[5] = 2;
+  labels.depth_mm[5] = 812.5f;
+  write_label_exr(dir / "ours.exr", labels);
+  {
+    Imf::Header header(labels.width, labels.height);
+    header.compression() = Imf::ZIP_COMPRESSION;
+    const std::array<std::pair<const char*, Imf::PixelType>, 9> channels = {{
+        {"instance", Imf::UINT},
+        {"depth", Imf::FLOAT},
+        {"obj.X", Imf::FLOAT},
+        {"obj.Y", Imf::FLOAT},
+        {"obj.Z", Imf::FLOAT},
+        {"region", Imf::UINT},
+        {"residual.X", Imf::FLOAT},
+        {"residual.Y", Imf::FLOAT},
+        {"residual.Z", Imf::FLOAT},
+    }};
+    for (const auto& [name, type] : channels) header.channels().insert(name, Imf::Channel(type));
+    Imf::OutputFile out((dir / "openexr.exr").c_str(), header);  // no pixels needed
+  }
+  const std::string ours = read_bytes(dir / "ours.exr");
+  const std::string theirs = read_bytes(dir / "openexr.exr");
+  const size_t size = exr_header_size(theirs);
+  ASSERT_GT(size, 400u);
+  EXPECT_EQ(ours.substr(0, size), theirs.substr(0, size));
+  EXPECT_EQ(exr_header_size(ours), size);
+  // 21 lines: two ZIP chunks (16 + 5 lines) after the offset table.
+  uint64_t first = 0;
+  std::memcpy(&first, ours.data() + size, 8);
+  EXPECT_EQ(first, size + 2 * 8);
 }
 
 }  // namespace

@@ -1,0 +1,21 @@
+# The trainer's suites. Tiny configurations only: the whole suite runs in a few minutes on 2 cores.
+# LibTorch's imported targets are directory-scoped: find them here too.
+find_package(Torch REQUIRED)
+
+add_executable(rdpn_train_tests
+  geometry_test.cc
+  losses_test.cc
+  net_test.cc
+  optimizer_test.cc
+  test_data.cc
+  trainer_test.cc
+)
+target_compile_options(rdpn_train_tests PRIVATE ${RDPN_WARNINGS})
+target_compile_definitions(rdpn_train_tests PRIVATE
+  RDPN_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  RDPN_RENDER_BINARY="$<TARGET_FILE:rdpn-render>"
+  RDPN_TRAIN_BINARY="$<TARGET_FILE:rdpn-train>")
+target_link_libraries(rdpn_train_tests PRIVATE rdpn_train GTest::gtest GTest::gtest_main)
+target_precompile_headers(rdpn_train_tests REUSE_FROM rdpn_train)
+add_dependencies(rdpn_train_tests rdpn-render rdpn-train)
+gtest_discover_tests(rdpn_train_tests DISCOVERY_TIMEOUT 120)

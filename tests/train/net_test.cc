@@ -1,0 +1,114 @@
+// The network: output shapes and channel counts for the presets and the ablation switches,
+// parameter counts and FLOPs, and save/load through an in-memory archive.
+#include <gtest/gtest.h>
+
+#include <sstream>
+
+#include "train/net.h"
+
+namespace rdpn::train {
+namespace {
+
+void expect_shapes(const NetOptions& o, int batch) {
+  torch::manual_seed(0);
+  RdpnNet net(o);
+  net->train();
+  NetInput input = zero_input(o, batch);
+  input.rgb.uniform_();
+  input.anchors.uniform_();
+  const NetOutput out = net->forward(input);
+  const int64_t m = o.output_size();
+  EXPECT_EQ(out.mask_logit.sizes(), (std::vector<int64_t>{batch, 1, m, m}));
+  EXPECT_EQ(out.coordinates.sizes(), (std::vector<int64_t>{batch, 3, m, m}));
+  if (o.residual) {
+    EXPECT_EQ(out.region_logit.sizes(), (std::vector<int64_t>{batch, o.anchors + 1, m, m}));
+  } else {
+    EXPECT_FALSE(out.region_logit.defined());
+  }
+  EXPECT_EQ(out.rot6d.sizes(), (std::vector<int64_t>{batch, 6}));
+  EXPECT_EQ(out.site.sizes(), (std::vector<int64_t>{batch, 3}));
+}
+
+TEST(Net, ChannelCountsFollowFromKAndTheSwitches) {
+  NetOptions o = NetOptions::preset("paper");
+  EXPECT_EQ(o.decoder_out_channels(), 1 + 3 + 33);
+  EXPECT_EQ(o.pose_in_channels(), 3 + 3 + 32 + 2 + 3);
+  o.correspondences = Correspondences::k2d3d;
+  EXPECT_EQ(o.pose_in_channels(), 3 + 3 + 32 + 2);
+  o.correspondences = Correspondences::k3d3d;
+  EXPECT_EQ(o.pose_in_channels(), 3 + 3 + 32 + 3);
+  o.residual = false;
+  EXPECT_EQ(o.decoder_out_channels(), 4);
+  EXPECT_EQ(o.pose_in_channels(), 3 + 3);
+  o = NetOptions::preset("paper");
+  o.anchors = 64;
+  EXPECT_EQ(o.pose_in_channels(), 3 + 3 + 64 + 2 + 3);
+}
+
+TEST(Net, ShapesForEverySwitch) {
+  NetOptions o = NetOptions::preset("tiny");
+  expect_shapes(o, 2);
+  o.residual = false;
+  expect_shapes(o, 2);
+  o = NetOptions::preset("tiny");
+  o.correspondences = Correspondences::k2d3d;
+  o.anchors = 4;
+  o.mask_attention = false;
+  expect_shapes(o, 2);
+  o.correspondences = Correspondences::k3d3d;
+  o.region_attention = false;
+  o.backbone_depth = 34;
+  o.input_size = 128;
+  expect_shapes(o, 1);
+}
+
+TEST(Net, PresetSizes) {
+  // The figures quoted in train/README.md.
+  for (const char* name : {"paper", "cpu"}) {
+    RdpnNet net(NetOptions::preset(name));
+    const double params = parameter_count(net) / 1e6, gflops = forward_flops(net) / 1e9;
+    std::printf("%s: %.2f M parameters, %.2f GFLOPs per sample\n", name, params, gflops);
+    EXPECT_GT(params, 10.0);
+    EXPECT_GT(gflops, 1.0);
+  }
+  // The decoder's 3x3 convolutions dominate: six 256 -> 256 convs at 64 x 64 alone are
+  // 6 x 2 x 256 x 256 x 9 x 4096 = 29 GFLOPs at input 256.
+  RdpnNet paper(NetOptions::preset("paper"));
+  EXPECT_GT(forward_flops(paper), 29e9);
+}
+
+TEST(Net, SaveThenLoadGivesIdenticalOutputs) {
+  torch::manual_seed(3);
+  const NetOptions o = NetOptions::preset("tiny");
+  RdpnNet a(o);
+  // Move the BatchNorm statistics away from their defaults first.
+  NetInput input = zero_input(o, 2);
+  input.rgb.uniform_();
+  input.xyz_fuse.uniform_();
+  input.anchors.uniform_();
+  a->train();
+  a->forward(input);
+  a->eval();
+  torch::NoGradGuard no_grad;
+  const NetOutput expected = a->forward(input);
+  std::stringstream stream;
+  {
+    torch::serialize::OutputArchive archive;
+    a->save(archive);
+    archive.save_to(stream);
+  }
+  torch::manual_seed(99);
+  RdpnNet b(o);
+  torch::serialize::InputArchive archive;
+  archive.load_from(stream);
+  b->load(archive);
+  b->eval();
+  const NetOutput got = b->forward(input);
+  EXPECT_TRUE(torch::equal(got.rot6d, expected.rot6d));
+  EXPECT_TRUE(torch::equal(got.site, expected.site));
+  EXPECT_TRUE(torch::equal(got.region_logit, expected.region_logit));
+  EXPECT_TRUE(torch::equal(got.coordinates, expected.coordinates));
+}
+
+}  // namespace
+}  // namespace rdpn::train

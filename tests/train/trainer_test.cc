@@ -1,0 +1,230 @@
+// Data, training loop and checkpoints end to end on a tiny rendered split: the samples agree with
+// their labels, file and rendered labels give the same targets, the loader is deterministic, a
+// tiny overfit run lowers the loss by 90 %, and resume equals an uninterrupted run.
+#include <gtest/gtest.h>
+
+#include <array>
+#include <cstdio>
+#include <fstream>
+
+#include "render/error.h"
+#include "render/random.h"
+#include "tests/train/test_data.h"
+#include "train/checkpoint.h"
+#include "train/config.h"
+#include "train/dataset.h"
+#include "train/loader.h"
+#include "train/trainer.h"
+
+namespace rdpn::train {
+namespace {
+namespace fs = std::filesystem;
+
+SampleOptions sample_options(const TrainConfig& c) {
+  SampleOptions s;
+  s.input_size = c.model.input_size;
+  s.k_crop = c.model.k_crop;
+  s.zoom = c.zoom;
+  s.augment = c.augment;
+  return s;
+}
+
+TEST(Dataset, SamplesAgreeWithTheirLabels) {
+  TrainConfig c = test::tiny_config(test::fresh_dir());
+  c.data.max_instances = 0;
+  const Dataset dataset(c.data, c.object_table_options());
+  ASSERT_GE(dataset.size(), 4u);
+  const ObjectTable& objects = dataset.objects();
+  const SampleOptions options = sample_options(c);
+  for (size_t i = 0; i < dataset.size(); ++i) {
+    const Sample s = dataset.sample(i, options, nullptr);
+    const int64_t m = c.model.output_size();
+    ASSERT_EQ(s.mask.sizes(), (std::vector<int64_t>{1, m, m}));
+    ASSERT_EQ(s.rgb.sizes(), (std::vector<int64_t>{3, 64, 64}));
+    EXPECT_GT(s.mask.sum().item<double>(), 0) << "instance " << i;
+    // anchor[region - 1] + residual = coordinate at every visible pixel (same normalisation).
+    const auto visible = s.mask[0] > 0.5;
+    const auto anchors = objects.anchors_norm[s.obj_row];  // [K, 3]
+    const auto region = s.region.masked_select(visible) - 1;
+    EXPECT_GE(region.min().item<int64_t>(), 0);
+    for (int c3 = 0; c3 < 3; ++c3) {
+      const auto sum =
+          anchors.select(1, c3).index_select(0, region) + s.residual[c3].masked_select(visible);
+      EXPECT_LT((sum - s.coord[c3].masked_select(visible)).abs().max().item<double>(), 1e-5);
+    }
+    // The camera xyz at visible pixels lies about the object's translation (within a diameter).
+    const double z = (s.xyz_out[2].masked_select(visible)).mean().item<double>() * 1000.0;
+    EXPECT_NEAR(z, s.t_mm[2].item<double>(), 200.0);
+  }
+  // With an Rng the sample is deterministic for the same seed and stream.
+  Rng r1(5, 9), r2(5, 9);
+  TrainConfig aug = c;
+  aug.augment.enabled = true;
+  const SampleOptions augmented = sample_options(aug);
+  EXPECT_TRUE(
+      torch::equal(dataset.sample(1, augmented, &r1).rgb, dataset.sample(1, augmented, &r2).rgb));
+}
+
+TEST(Dataset, RenderedLabelsGiveTheSameTargetsAsLabelFiles) {
+  TrainConfig c = test::tiny_config(test::fresh_dir());
+  const Dataset files(c.data, c.object_table_options());
+  c.data.labels = "render";
+  const Dataset rendered(c.data, c.object_table_options());
+  ASSERT_TRUE(rendered.renders_labels(rendered.instance(0)));
+  ASSERT_FALSE(files.renders_labels(files.instance(0)));
+  const SampleOptions options = sample_options(c);
+  for (size_t i = 0; i < files.size(); ++i) {
+    const Sample a = files.sample(i, options, nullptr), b = rendered.sample(i, options, nullptr);
+    EXPECT_TRUE(torch::equal(a.mask, b.mask));
+    EXPECT_TRUE(torch::equal(a.region, b.region));
+    EXPECT_TRUE(torch::equal(a.residual, b.residual));
+  }
+}
+
+TEST(Loader, SameBatchesWhateverTheThreadCount) {
+  TrainConfig c = test::tiny_config(test::fresh_dir());
+  c.augment.enabled = true;
+  c.zoom = ZoomInOptions{};
+  const Dataset dataset(c.data, c.object_table_options());
+  LoaderOptions o;
+  o.batch_size = 3;  // batches straddle epochs of 4 samples
+  o.threads = 0;
+  Loader inline_loader(dataset, sample_options(c), true, o);
+  o.threads = 2;
+  Loader threaded(dataset, sample_options(c), true, o, 0);
+  for (int b = 0; b < 4; ++b) {
+    const Batch x = inline_loader.next(), y = threaded.next();
+    EXPECT_EQ(x.index, b);
+    EXPECT_TRUE(torch::equal(x.input.rgb, y.input.rgb)) << "batch " << b;
+    EXPECT_TRUE(torch::equal(x.targets.site, y.targets.site)) << "batch " << b;
+  }
+  // A loader started at batch 2 (a resumed run) gives batch 2 first.
+  Loader resumed(dataset, sample_options(c), true, o, 2);
+  EXPECT_TRUE(torch::equal(resumed.next().input.rgb, inline_loader.make(2).input.rgb));
+}
+
+TEST(Fit, TinyOverfitLowersTheLossBy90Percent) {
+  TrainConfig c = test::tiny_config(test::fresh_dir());
+  c.run.steps = 200;
+  c.optim.lr = 0.004;
+  c.run.checkpoint_every = 1000;
+  c.run.log_every = 10;
+  FitOptions options;
+  options.progress = false;
+  const FitResult result = fit(c, options);
+  ASSERT_EQ(result.total_losses.size(), 200u);
+  const double first = result.total_losses.front(), last = result.total_losses.back();
+  std::printf("overfit: total loss %.4f -> %.4f (%.1f %%)\n", first, last, 100 * last / first);
+  EXPECT_LT(last, 0.1 * first);
+  EXPECT_TRUE(fs::exists(fs::path(c.run.out) / "checkpoint.pt"));
+  EXPECT_TRUE(fs::exists(fs::path(c.run.out) / "log.csv"));
+  EXPECT_TRUE(fs::exists(fs::path(c.run.out) / "losses.png"));
+  EXPECT_TRUE(fs::exists(fs::path(c.run.out) / "config.yaml"));
+  // The checkpoint reloads into a network with identical outputs.
+  torch::manual_seed(123);
+  RdpnNet net(c.model);
+  const CheckpointInfo info = load_checkpoint(fs::path(c.run.out) / "checkpoint.pt", net, nullptr);
+  EXPECT_EQ(info.step, 200);
+  EXPECT_EQ(info.config_yaml, config_to_yaml(c));
+}
+
+TEST(Fit, ResumeEqualsAnUninterruptedRun) {
+  const fs::path root = test::fresh_dir();
+  TrainConfig straight = test::tiny_config(root / "straight");
+  straight.run.steps = 8;
+  straight.run.checkpoint_every = 3;
+  straight.optim = OptimizerOptions{};  // Ranger: lookahead state (k = 6) crosses the resume
+  straight.optim.lr = 1e-3;
+  straight.schedule.warmup_steps = 2;
+  straight.schedule.anneal_point = 0.5;
+  FitOptions options;
+  options.progress = false;
+  const FitResult full = fit(straight, options);
+
+  TrainConfig split = straight;
+  split.run.out = (root / "split").string();
+  options.stop_after = 4;  // checkpoint at 3 (interval) and at 4 (stop)
+  const FitResult first = fit(split, options);
+  EXPECT_EQ(first.last_step, 4);
+  options.stop_after = -1;
+  options.resume = true;
+  split.run.loader_threads = 2;  // how the run executes may change
+  const FitResult second = fit(split, options);
+  EXPECT_EQ(second.first_step, 5);
+  ASSERT_EQ(full.total_losses.size(), 8u);
+  ASSERT_EQ(second.total_losses.size(), 4u);
+  for (int i = 0; i < 4; ++i) {
+    EXPECT_EQ(first.total_losses[i], full.total_losses[i]) << "step " << i + 1;
+    EXPECT_EQ(second.total_losses[i], full.total_losses[4 + i]) << "step " << i + 5;
+  }
+  // Resuming with another training configuration is refused, naming the checkpoint.
+  TrainConfig other = split;
+  other.model.anchors = 4;
+  try {
+    fit(other, options);
+    ADD_FAILURE() << "expected an error";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("checkpoint.pt"), std::string::npos) << e.what();
+  }
+}
+
+TEST(Fit, NanLossStopsWithAClearError) {
+  TrainConfig c = test::tiny_config(test::fresh_dir());
+  c.loss.mask = std::numeric_limits<double>::quiet_NaN();
+  FitOptions options;
+  options.progress = false;
+  try {
+    fit(c, options);
+    ADD_FAILURE() << "expected an error";
+  } catch (const Error& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("step 1"), std::string::npos) << what;
+    EXPECT_NE(what.find("finite loss"), std::string::npos) << what;
+  }
+  EXPECT_FALSE(fs::exists(fs::path(c.run.out) / "checkpoint.pt"));
+}
+
+TEST(Config, UnknownKeysAndBadValuesAreErrorsNamingTheKey) {
+  const auto message = [](const std::string& yaml, std::vector<std::string> sets = {}) {
+    try {
+      parse_config(yaml, "my.yaml", sets);
+    } catch (const Error& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  EXPECT_NE(message("model: {presett: cpu}").find("model.presett"), std::string::npos);
+  EXPECT_NE(message("train: {steps: many}").find("train.steps"), std::string::npos);
+  EXPECT_NE(message("modle: {}").find("modle"), std::string::npos);
+  EXPECT_NE(message("model: {coordinates: polar}").find("model.coordinates"), std::string::npos);
+  EXPECT_NE(message("", {"optim.lrr=1"}).find("optim.lrr"), std::string::npos);
+  EXPECT_NE(message("").find("no error"), std::string::npos);
+  // --set overrides, and the resolved YAML parses back to the same configuration.
+  const TrainConfig c = parse_config("model: {preset: paper}", "my.yaml",
+                                     {"model.anchors=16", "optim.name=adamw", "train.steps=7"});
+  EXPECT_EQ(c.model.anchors, 16);
+  EXPECT_EQ(c.model.input_size, 256);
+  EXPECT_EQ(c.optim.kind, OptimizerKind::kAdamW);
+  EXPECT_EQ(c.run.steps, 7);
+  EXPECT_EQ(config_to_yaml(parse_config(config_to_yaml(c), "resolved")), config_to_yaml(c));
+}
+
+TEST(Cli, BadConfigExitsNonZeroNamingFileAndKey) {
+  const fs::path dir = test::fresh_dir();
+  std::ofstream(dir / "bad.yaml") << "train: {stepz: 3}\n";
+  const std::string command =
+      std::string(RDPN_TRAIN_BINARY) + " fit --config " + (dir / "bad.yaml").string() + " 2>&1";
+  FILE* pipe = ::popen(command.c_str(), "r");
+  std::string output;
+  std::array<char, 512> buffer;
+  size_t n = 0;
+  while ((n = std::fread(buffer.data(), 1, buffer.size(), pipe)) > 0)
+    output.append(buffer.data(), n);
+  const int status = ::pclose(pipe);
+  EXPECT_EQ(WEXITSTATUS(status), 1);
+  EXPECT_NE(output.find("bad.yaml"), std::string::npos) << output;
+  EXPECT_NE(output.find("train.stepz"), std::string::npos) << output;
+}
+
+}  // namespace
+}  // namespace rdpn::train

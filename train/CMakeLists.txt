@@ -1,0 +1,44 @@
+# rdpn_train: the RDPN trainer (LibTorch). LibTorch is found here only: render/ never sees it.
+find_package(Torch REQUIRED)
+find_package(Threads REQUIRED)
+
+option(RDPN_TRAIN_CUDA "Allow --device cuda (needs a CUDA build of LibTorch)" OFF)
+
+add_library(rdpn_train
+  augment.cc
+  checkpoint.cc
+  config.cc
+  crop.cc
+  dataset.cc
+  loader.cc
+  loss_plot.cc
+  losses.cc
+  net.cc
+  object_table.cc
+  optimizer.cc
+  pose_encoding.cc
+  resnet.cc
+  sample.cc
+  trainer.cc
+)
+target_include_directories(rdpn_train PUBLIC ${PROJECT_SOURCE_DIR})
+target_compile_options(rdpn_train PRIVATE ${RDPN_WARNINGS})
+# torch's imported include directories are /usr/include...: already system headers, so
+# ${RDPN_WARNINGS} stay clean.
+target_link_libraries(rdpn_train PUBLIC rdpn_render torch yaml-cpp PRIVATE Threads::Threads)
+# One precompiled <torch/torch.h>, reused by the binaries and the tests.
+target_precompile_headers(rdpn_train PRIVATE <torch/torch.h>)
+if(RDPN_TRAIN_CUDA)
+  target_compile_definitions(rdpn_train PUBLIC RDPN_TRAIN_CUDA=1)
+endif()
+
+add_executable(rdpn-train cli/main.cc)
+target_compile_options(rdpn-train PRIVATE ${RDPN_WARNINGS})
+target_link_libraries(rdpn-train PRIVATE rdpn_train CLI11::CLI11)
+target_precompile_headers(rdpn-train REUSE_FROM rdpn_train)
+
+# Benchmark (scripts/bench_train.sh runs it; never CTest).
+add_executable(rdpn_bench_train bench/train_bench.cc)
+target_compile_options(rdpn_bench_train PRIVATE ${RDPN_WARNINGS})
+target_link_libraries(rdpn_bench_train PRIVATE rdpn_train)
+target_precompile_headers(rdpn_bench_train REUSE_FROM rdpn_train)

@@ -1,0 +1,190 @@
+#include "train/dataset.h"
+
+#include <algorithm>
+#include <opencv2/imgproc.hpp>
+#include <set>
+
+#include "render/error.h"
+#include "render/image_io.h"
+#include "render/label_file.h"
+
+namespace rdpn::train {
+namespace fs = std::filesystem;
+
+namespace {
+
+// DATASET/SPLIT without a trailing separator, so that parent_path() is DATASET.
+fs::path split_folder(const std::string& text) {
+  fs::path dir = fs::path(text).lexically_normal();
+  if (dir.filename().empty()) dir = dir.parent_path();
+  return dir;
+}
+
+// Width and height of the split's images: DATASET/camera.json, else the first RGB image.
+std::pair<int, int> image_size(const fs::path& split_dir, const ScenePaths& first_scene,
+                               const SceneGt& gt) {
+  const fs::path camera_json = split_dir.parent_path() / "camera.json";
+  if (fs::exists(camera_json)) {
+    const ImageCamera camera = read_camera_json(camera_json);
+    return {camera.intrinsics.width, camera.intrinsics.height};
+  }
+  if (gt.empty()) throw_input_error(first_scene.scene_gt().string(), "", "images", "none");
+  fs::path rgb = first_scene.rgb(gt.begin()->first);
+  if (!fs::exists(rgb)) rgb = first_scene.rgb(gt.begin()->first, ".jpg");
+  const cv::Mat image = read_image(rgb);
+  return {image.cols, image.rows};
+}
+
+}  // namespace
+
+Dataset::Dataset(const DataConfig& data, const ObjectTableOptions& table_options) : data_(data) {
+  if (data_.splits.empty()) throw_input_error("", "data.splits", "at least one BOP split", "none");
+  const fs::path models = data_.models.empty()
+                              ? split_folder(data_.splits[0]).parent_path() / "models"
+                              : fs::path(data_.models);
+  db_ = ObjectDb::load(models, table_options.anchors);
+  const std::set<int> wanted(data_.obj_ids.begin(), data_.obj_ids.end());
+  std::set<int> used;
+  bool need_renderer = false;
+  for (size_t split = 0; split < data_.splits.size(); ++split) {
+    const fs::path split_dir = split_folder(data_.splits[split]);
+    const std::vector<int> scene_ids = list_scene_ids(split_dir);
+    if (scene_ids.empty())
+      throw_input_error(split_dir.string(), "", "scene folders {scene_id:06d}", "none");
+    std::pair<int, int> size{0, 0};
+    for (const int scene_id : scene_ids) {
+      Scene s;
+      s.paths.dir = split_dir / zero_padded6(scene_id);
+      s.gt = read_scene_gt(s.paths.scene_gt());
+      if (size.first == 0) size = image_size(split_dir, s.paths, s.gt);
+      s.camera = read_scene_camera(s.paths.scene_camera(), size.first, size.second);
+      const SceneGtInfo info = read_scene_gt_info(s.paths.scene_gt_info());
+      for (const auto& [im_id, instances] : s.gt) {
+        const auto it = info.find(im_id);
+        if (it == info.end() || it->second.size() != instances.size())
+          throw_input_error(s.paths.scene_gt_info().string(), std::to_string(im_id),
+                            std::to_string(instances.size()) + " instances as in scene_gt.json",
+                            it == info.end() ? "none" : std::to_string(it->second.size()));
+        if (!s.camera.count(im_id))
+          throw_input_error(s.paths.scene_camera().string(), std::to_string(im_id), "an entry",
+                            "none");
+        const bool has_labels = fs::exists(s.paths.labels(im_id));
+        if (data_.labels == "files" && !has_labels)
+          throw_input_error(s.paths.labels(im_id).string(), "", "a label file (data.labels: files)",
+                            "none");
+        for (size_t g = 0; g < instances.size(); ++g) {
+          const GtInfo& gi = it->second[g];
+          if (gi.visib_fract <= data_.visib_fract_min || gi.bbox_visib[2] <= 0) continue;
+          if (!wanted.empty() && !wanted.count(instances[g].obj_id)) continue;
+          if (!db_.contains(instances[g].obj_id))
+            throw_input_error(s.paths.scene_gt().string(), "obj_id",
+                              "an object of " + models.string(),
+                              std::to_string(instances[g].obj_id));
+          InstanceRef ref;
+          ref.split = static_cast<int>(split);
+          ref.scene_id = scene_id;
+          ref.im_id = im_id;
+          ref.gt_index = static_cast<int>(g);
+          ref.obj_id = instances[g].obj_id;
+          for (int c = 0; c < 4; ++c) ref.bbox_visib[c] = gi.bbox_visib[c];
+          instances_.push_back(ref);
+          used.insert(ref.obj_id);
+          need_renderer = need_renderer || !has_labels || data_.labels == "render";
+        }
+      }
+      scenes_.emplace(std::make_pair(static_cast<int>(split), scene_id), std::move(s));
+    }
+  }
+  if (data_.max_instances > 0 && instances_.size() > static_cast<size_t>(data_.max_instances)) {
+    instances_.resize(data_.max_instances);
+    used.clear();
+    for (const auto& ref : instances_) used.insert(ref.obj_id);
+  }
+  if (instances_.empty())
+    throw_input_error(data_.splits[0], "instances",
+                      "at least one with visib_fract > " + std::to_string(data_.visib_fract_min),
+                      "none");
+  table_ = make_object_table(db_, std::vector<int>(used.begin(), used.end()), table_options);
+  if (need_renderer) renderer_ = std::make_unique<LabelRenderer>(db_);
+}
+
+Dataset::~Dataset() = default;
+
+const Dataset::Scene& Dataset::scene(const InstanceRef& ref) const {
+  return scenes_.at({ref.split, ref.scene_id});
+}
+
+bool Dataset::renders_labels(const InstanceRef& ref) const {
+  return data_.labels == "render" || !fs::exists(scene(ref).paths.labels(ref.im_id));
+}
+
+Frame Dataset::load_frame(const InstanceRef& ref) const {
+  const Scene& s = scene(ref);
+  const ImageCamera& camera = s.camera.at(ref.im_id);
+  Frame frame;
+  frame.k = camera.intrinsics;
+  frame.gt = s.gt.at(ref.im_id);
+  const int w = frame.k.width, h = frame.k.height;
+  fs::path rgb = s.paths.rgb(ref.im_id);
+  if (!fs::exists(rgb)) rgb = s.paths.rgb(ref.im_id, ".jpg");
+  frame.bgr = read_image(rgb);
+  if (frame.bgr.channels() == 1) cv::cvtColor(frame.bgr, frame.bgr, cv::COLOR_GRAY2BGR);
+  if (frame.bgr.channels() == 4) cv::cvtColor(frame.bgr, frame.bgr, cv::COLOR_BGRA2BGR);
+  if (frame.bgr.depth() == CV_16U) frame.bgr.convertTo(frame.bgr, CV_8U, 1.0 / 257.0);
+  if (frame.bgr.cols != w || frame.bgr.rows != h)
+    throw_input_error(rgb.string(), "size", std::to_string(w) + " x " + std::to_string(h),
+                      std::to_string(frame.bgr.cols) + " x " + std::to_string(frame.bgr.rows));
+  std::vector<float> depth = read_depth_mm(s.paths.depth(ref.im_id), camera.depth_scale, w, h);
+  frame.depth_mm = cv::Mat(h, w, CV_32F, depth.data()).clone();
+
+  LabelImage labels;
+  if (renders_labels(ref)) {
+    LabelPassOptions options;
+    options.amodal = false;
+    labels = renderer_->render(frame.k, frame.gt, options).labels;
+  } else {
+    labels = read_label_exr(s.paths.labels(ref.im_id), w, h);
+  }
+  frame.instance = cv::Mat(h, w, CV_32F);
+  frame.obj_xyz = cv::Mat(h, w, CV_32FC3);
+  for (int v = 0; v < h; ++v) {
+    float* inst = frame.instance.ptr<float>(v);
+    cv::Vec3f* xyz = frame.obj_xyz.ptr<cv::Vec3f>(v);
+    for (int u = 0; u < w; ++u) {
+      const size_t i = static_cast<size_t>(v) * w + u;
+      inst[u] = static_cast<float>(labels.instance[i]);
+      xyz[u] = cv::Vec3f(labels.obj_x[i], labels.obj_y[i], labels.obj_z[i]);
+    }
+  }
+  return frame;
+}
+
+std::shared_ptr<const Frame> Dataset::frame(const InstanceRef& ref) const {
+  const std::array<int, 3> key{ref.split, ref.scene_id, ref.im_id};
+  if (data_.cache_frames > 0) {
+    std::lock_guard<std::mutex> lock(cache_mutex_);
+    const auto it = cache_.find(key);
+    if (it != cache_.end()) return it->second;
+  }
+  auto loaded = std::make_shared<const Frame>(load_frame(ref));
+  if (data_.cache_frames > 0) {
+    std::lock_guard<std::mutex> lock(cache_mutex_);
+    if (cache_.emplace(key, loaded).second) cache_order_.push_back(key);
+    while (cache_order_.size() > static_cast<size_t>(data_.cache_frames)) {
+      cache_.erase(cache_order_.front());
+      cache_order_.pop_front();
+    }
+  }
+  return loaded;
+}
+
+Sample Dataset::sample(size_t index, const SampleOptions& options, Rng* rng) const {
+  const InstanceRef& ref = instances_.at(index);
+  const std::shared_ptr<const Frame> loaded = frame(ref);
+  const Frame& frame = *loaded;
+  const int row = table_.row(ref.obj_id);
+  return make_sample(frame, ref.gt_index, ref.bbox_visib.data(), table_.entries[row], row, options,
+                     rng);
+}
+
+}  // namespace rdpn::train

@@ -5,8 +5,10 @@
 
 #include <cstdio>
 #include <memory>
+#include <tuple>
 
 #include "render/cli/commands.h"
+#include "render/cli/int_range.h"
 #include "render/error.h"
 #include "render/flying_dataset.h"
 #include "render/progress.h"
@@ -26,29 +28,13 @@ struct ScenesArgs {
 };
 
 void parse_objects_range(const std::string& text, FlyingSceneOptions& scene) {
-  int lo = 0, hi = 0;
-  char tail = 0;
-  if (std::sscanf(text.c_str(), "%d:%d%c", &lo, &hi, &tail) == 2) {
-  } else if (std::sscanf(text.c_str(), "%d%c", &lo, &tail) == 1) {
-    hi = lo;
-  } else {
-    throw_input_error("--objects", "", "N or MIN:MAX", text);
-  }
-  scene.objects_min = lo;
-  scene.objects_max = hi;
+  std::tie(scene.objects_min, scene.objects_max) =
+      parse_int_range(text, "--objects", "N or MIN:MAX");
 }
 
 void parse_scene_range(const std::string& text, RecipeRunOptions& run) {
-  int first = 0, last = 0;
-  char tail = 0;
-  if (std::sscanf(text.c_str(), "%d:%d%c", &first, &last, &tail) == 2) {
-  } else if (std::sscanf(text.c_str(), "%d%c", &first, &tail) == 1) {
-    last = first;
-  } else {
-    throw_input_error("--scenes", "", "FIRST:LAST (inclusive scene ids) or ID", text);
-  }
-  run.first_scene = first;
-  run.last_scene = last;
+  std::tie(run.first_scene, run.last_scene) =
+      parse_int_range(text, "--scenes", "FIRST:LAST (inclusive scene ids) or ID");
 }
 
 void parse_shard(const std::string& text, RecipeRunOptions& run) {

@@ -6,9 +6,11 @@
 #include <cstdio>
 #include <memory>
 #include <string>
+#include <tuple>
 #include <vector>
 
 #include "render/cli/commands.h"
+#include "render/cli/int_range.h"
 #include "render/error.h"
 #include "render/verify.h"
 
@@ -24,21 +26,9 @@ struct VerifyArgs {
   std::vector<double> focal_range;
 };
 
-/// "A:B" (inclusive) or "A".
 void parse_scene_range(const std::string& text, VerifyOptions& options) {
-  int first = 0, last = 0;
-  char tail = 0;
-  if (std::sscanf(text.c_str(), "%d:%d%c", &first, &last, &tail) == 2) {
-  } else if (std::sscanf(text.c_str(), "%d%c", &first, &tail) == 1) {
-    last = first;
-  } else {
-    throw_input_error("--scenes", "", "FIRST:LAST (inclusive) or ID", text);
-  }
-  if (first < 0 || last < first) {
-    throw_input_error("--scenes", "", "0 <= FIRST <= LAST", text);
-  }
-  options.scene_first = first;
-  options.scene_last = last;
+  std::tie(options.scene_first, options.scene_last) =
+      parse_int_range(text, "--scenes", "FIRST:LAST (inclusive) or ID");
 }
 
 }  // namespace

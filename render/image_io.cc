@@ -10,6 +10,7 @@
 #include <string>
 
 #include "render/atomic_file.h"
+#include "render/byte_runs.h"
 #include "render/error.h"
 
 namespace rdpn {
@@ -51,8 +52,6 @@ std::string format_depth(double value) {
 // checksums computed along. A valid PNG (RFC 2083, RFC 1950, RFC 1951) that any decoder reads;
 // images with many runs (not masks) go to OpenCV instead.
 
-constexpr uint32_t kAdlerBase = 65521;
-
 uint32_t crc32_update(uint32_t crc, const uint8_t* data, size_t n) {
   static const std::array<uint32_t, 256> table = [] {
     std::array<uint32_t, 256> t{};
@@ -65,20 +64,6 @@ uint32_t crc32_update(uint32_t crc, const uint8_t* data, size_t n) {
   }();
   for (size_t i = 0; i < n; ++i) crc = table[(crc ^ data[i]) & 0xff] ^ (crc >> 8);
   return crc;
-}
-
-/// Length of the run of bytes equal to `value` at the start of p[0, n).
-size_t run_length(const uint8_t* p, size_t n, uint8_t value) {
-  const uint64_t pattern = 0x0101010101010101ull * value;
-  size_t i = 0;
-  for (; i + 8 <= n; i += 8) {
-    uint64_t word;
-    std::memcpy(&word, p + i, 8);
-    const uint64_t differ = word ^ pattern;
-    if (differ) return i + static_cast<size_t>(__builtin_ctzll(differ) >> 3);
-  }
-  while (i < n && p[i] == value) ++i;
-  return i;
 }
 
 /// Fixed-Huffman deflate of a byte stream fed in pieces, as literals and distance-1 matches.
@@ -172,8 +157,7 @@ class RunDeflater {
     pending_ = 0;
     // Adler-32 of `run` bytes of previous_, in closed form.
     const uint64_t value = previous_;
-    s2_ = (s2_ + run * s1_ + value * (run * (run + 1) / 2)) % kAdlerBase;
-    s1_ = (s1_ + run * value) % kAdlerBase;
+    adler32_add_run(s1_, s2_, value, run);
     while (run >= 3) {
       size_t length = std::min<size_t>(run, 258);
       if (run > 258 && run - 258 < 3) length = run - 3;

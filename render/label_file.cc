@@ -19,6 +19,7 @@
 #include <type_traits>
 
 #include "render/atomic_file.h"
+#include "render/byte_runs.h"
 #include "render/error.h"
 
 namespace rdpn {
@@ -271,22 +272,6 @@ const std::array<LengthCode, 259>& length_codes() {
   return table;
 }
 
-/// Length of the run of bytes equal to `value` at the start of p[0, n).
-size_t run_length(const uint8_t* p, size_t n, uint8_t value) {
-  const uint64_t pattern = 0x0101010101010101ull * value;
-  size_t i = 0;
-  for (; i + 8 <= n; i += 8) {
-    uint64_t word;
-    std::memcpy(&word, p + i, 8);
-    const uint64_t differ = word ^ pattern;
-    if (differ) return i + static_cast<size_t>(__builtin_ctzll(differ) >> 3);
-  }
-  while (i < n && p[i] == value) ++i;
-  return i;
-}
-
-constexpr uint32_t kAdlerBase = 65521;
-
 /// A zlib stream (RFC 1950) of data[0, n): one dynamic-Huffman deflate block of literals and
 /// distance-1 matches. Returns its size; `out` must hold compressed_bound(n) bytes.
 size_t compressed_bound(size_t n) {
@@ -325,8 +310,7 @@ size_t rle_zlib_compress(const uint8_t* data, size_t n, uint8_t* out) {
     s1 %= kAdlerBase;
     s2 %= kAdlerBase;
     pending = 0;
-    s2 = (s2 + run * s1 + value * (run * (run + 1) / 2)) % kAdlerBase;
-    s1 = (s1 + run * value) % kAdlerBase;
+    adler32_add_run(s1, s2, value, run);
     while (run >= 3) {
       size_t length = std::min<size_t>(run, 258);
       if (run > 258 && run - 258 < 3) length = run - 3;

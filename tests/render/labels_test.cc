@@ -48,15 +48,7 @@ void write_new_image(const fs::path& file, const cv::Mat& image) {
   write_image(file, image);
 }
 
-std::map<std::string, std::string> read_tree(const fs::path& root) {
-  std::map<std::string, std::string> files;
-  for (const auto& entry : fs::recursive_directory_iterator(root)) {
-    if (entry.is_regular_file()) {
-      files[fs::relative(entry.path(), root).string()] = read_bytes(entry.path());
-    }
-  }
-  return files;
-}
+using test::read_tree;
 
 struct Outcome {
   int exit_code = -1;

@@ -29,17 +29,7 @@ namespace rdpn {
 namespace {
 namespace fs = std::filesystem;
 
-std::map<std::string, std::string> read_tree(const fs::path& root) {
-  std::map<std::string, std::string> files;
-  for (const auto& entry : fs::recursive_directory_iterator(root)) {
-    if (!entry.is_regular_file()) continue;
-    std::ifstream in(entry.path(), std::ios::binary);
-    std::ostringstream bytes;
-    bytes << in.rdbuf();
-    files[fs::relative(entry.path(), root).string()] = bytes.str();
-  }
-  return files;
-}
+using test::read_tree;
 
 void expect_same_tree(const fs::path& a, const fs::path& b) {
   const auto ta = read_tree(a), tb = read_tree(b);

@@ -2,6 +2,9 @@
 
 #include <unistd.h>
 
+#include <fstream>
+#include <sstream>
+
 namespace rdpn::test {
 namespace fs = std::filesystem;
 
@@ -32,6 +35,18 @@ fs::path fresh_temp_dir() {
   fs::remove_all(dir);
   fs::create_directories(dir);
   return dir;
+}
+
+std::map<std::string, std::string> read_tree(const fs::path& root) {
+  std::map<std::string, std::string> files;
+  for (const auto& entry : fs::recursive_directory_iterator(root)) {
+    if (!entry.is_regular_file()) continue;
+    std::ifstream in(entry.path(), std::ios::binary);
+    std::ostringstream bytes;
+    bytes << in.rdbuf();
+    files[fs::relative(entry.path(), root).string()] = bytes.str();
+  }
+  return files;
 }
 
 }  // namespace rdpn::test

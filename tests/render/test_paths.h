@@ -3,6 +3,8 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <map>
+#include <string>
 
 namespace rdpn::test {
 
@@ -16,6 +18,9 @@ std::filesystem::path source_dir();
 std::filesystem::path render_binary();
 /// A fresh empty folder under the system temp dir, named after the running test.
 std::filesystem::path fresh_temp_dir();
+/// Every regular file under `root`: path relative to `root` -> its bytes (for byte-identity
+/// checks).
+std::map<std::string, std::string> read_tree(const std::filesystem::path& root);
 
 }  // namespace rdpn::test
 

@@ -289,6 +289,15 @@ TEST(Cli, EvalAndInferWithATinyCheckpoint) {
       << output;
   EXPECT_NE(output.find("| all |"), std::string::npos) << output;
   EXPECT_TRUE(fs::exists(dir / "eval" / "index.md"));
+  // --metrics-models replaces the models of the metrics only: the network still loads its own,
+  // and an empty folder there is an error that names it.
+  fs::create_directories(dir / "no_models");
+  EXPECT_NE(run(train + " eval --checkpoint " + checkpoint.string() + " --dataset " +
+                    data.string() + " --split train_synt --out " + (dir / "eval2").string() +
+                    " --metrics-models " + (dir / "no_models").string() + " --threads 1 --quiet",
+                &output),
+            0);
+  EXPECT_NE(output.find("no_models"), std::string::npos) << output;
 
   // infer on image 0 of the split with its ground-truth boxes.
   const fs::path scene = data / "train_synt" / "000000";

@@ -2,7 +2,8 @@
 //   rdpn-train fit --config FILE [--set section.key=value ...] [--resume] [--stop-after N]
 //                  [--device cpu|cuda] [--out DIR]
 //   rdpn-train eval --checkpoint CKPT | --baseline SPLIT... --dataset DIR --split NAME
-//                   [--detections FILE [--all-detections]] [--models DIR] [--out DIR] ...
+//                   [--detections FILE [--all-detections]] [--models DIR]
+//                   [--metrics-models DIR] [--out DIR] ...
 //   rdpn-train infer --checkpoint CKPT --rgb FILE --depth FILE --camera FILE --boxes FILE
 //                    [--depth-scale S] [--out DIR]
 //   rdpn-train presets      parameter counts and FLOPs of the network presets
@@ -50,7 +51,7 @@ int run_fit(const std::string& config_file, std::vector<std::string> sets, bool 
 }
 
 struct EvalArgs {
-  std::string checkpoint, dataset, split, detections, models, out = "eval";
+  std::string checkpoint, dataset, split, detections, models, metrics_models, out = "eval";
   std::vector<std::string> baseline_splits;
   std::vector<int> obj_ids;
   bool all_detections = false, no_vsd = false, quiet = false;
@@ -62,7 +63,7 @@ struct EvalArgs {
 int run_eval(const EvalArgs& a) {
   rdpn::train::EvalOptions options;
   options.split = std::filesystem::path(a.dataset) / a.split;
-  options.models = a.models;
+  options.models = a.metrics_models.empty() ? a.models : a.metrics_models;
   options.detections = a.detections;
   options.top1 = !a.all_detections;
   options.visib_fract_min = a.visib_min;
@@ -153,7 +154,10 @@ int main(int argc, char** argv) {
   eval->add_option("--detections", eval_args.detections, "BOP detections JSON (default: GT boxes)");
   eval->add_flag("--all-detections", eval_args.all_detections,
                  "every detection, not the top-1 per object");
-  eval->add_option("--models", eval_args.models, "models folder (default: DATASET/models)");
+  eval->add_option("--models", eval_args.models,
+                   "models folder of the network and the metrics (default: DATASET/models)");
+  eval->add_option("--metrics-models", eval_args.metrics_models,
+                   "models for the metrics only, e.g. BOP's models_eval (default: --models)");
   eval->add_option("--out", eval_args.out, "output folder (default eval)");
   eval->add_option("--max-images", eval_args.max_images, "only the first N images");
   eval->add_option("--visib-min", eval_args.visib_min,

@@ -28,6 +28,7 @@ add_library(rdpn_render
   ray_caster.cc
   recipe.cc
   recipe_dataset.cc
+  run_deflate.cc
   scene_sampler.cc
   sensor_noise.cc
   shading.cc

@@ -612,7 +612,8 @@ LabelsRunSummary DatasetLabeler::run(Progress* progress) {
         write_image(scene.paths.mask(im_id, gt_id), frame.amodal[gt_id].mask);
         write_image(scene.paths.mask_visib(im_id, gt_id), visible[gt_id]);
       });
-      write_label_exr(scene.paths.labels(im_id), frame.labels);  // last: the image is complete
+      // Last: the image is complete.
+      write_label_exr(scene.paths.labels(im_id), frame.labels, frame.extent);
       (use_bop19 ? bop19 : partition).fetch_add(1);
     }
     buffers.give(std::move(owned));

@@ -17,10 +17,13 @@
 #include <string>
 #include <system_error>
 #include <type_traits>
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
 
 #include "render/atomic_file.h"
-#include "render/byte_runs.h"
 #include "render/error.h"
+#include "render/run_deflate.h"
 
 namespace rdpn {
 namespace fs = std::filesystem;
@@ -103,6 +106,18 @@ void check_sizes(const LabelImage& labels) {
   }
 }
 
+void check_extent(const LabelImage& labels, const LabelExtent& extent) {
+  if (!extent.known()) return;
+  RDPN_CHECK(extent.begin.size() == static_cast<size_t>(labels.height) &&
+             extent.end.size() == extent.begin.size())
+      << "label extent of " << extent.begin.size() << " rows for " << labels.height;
+  for (size_t v = 0; v < extent.begin.size(); ++v) {
+    RDPN_CHECK(0 <= extent.begin[v] && extent.begin[v] <= extent.end[v] &&
+               extent.end[v] <= labels.width)
+        << "label extent of row " << v << ": [" << extent.begin[v] << ", " << extent.end[v] << ")";
+  }
+}
+
 // --- writing: OpenEXR's scanline ZIP layout, with a fast run-length deflate ---------------------
 //
 // The file is what OpenEXR writes for this header (openexr.com, "OpenEXR File Layout"): magic and
@@ -110,9 +125,9 @@ void check_sizes(const LabelImage& labels) {
 // scan lines. A ZIP chunk is a zlib stream of the chunk's pixel bytes after OpenEXR's ZIP
 // preprocessing (bytes split into even and odd halves, then differences + 128); a chunk whose
 // stream would not be smaller than its pixel bytes holds the pixel bytes themselves, as OpenEXR
-// does. The zlib stream is made here, not by zlib: one dynamic-Huffman deflate block of literals
-// and distance-1 matches (runs), which is what zlib's Z_RLE strategy emits; chunks of zeros only
-// (background) reuse one stream per size. Label files are mostly zero (runs after the
+// does. The zlib stream is made here, not by zlib (run_deflate.h): one dynamic-Huffman deflate
+// block of literals and distance-1 matches (runs), as zlib's Z_RLE strategy emits; chunks of zeros
+// only (background) reuse one stream per size. Label files are mostly zero (runs after the
 // preprocessing), so the files are about 3 % larger than with zlib level 1 and 10 % larger than
 // with OpenEXR's default (level 4), and written about 10 times faster (LM-O frames:
 // tests/bench/labels_bench.cc). Any zlib inflater, hence any OpenEXR reader, decodes them.
@@ -138,306 +153,89 @@ class ByteWriter {
   std::string& out_;
 };
 
-/// LSB-first bit output of deflate into a buffer the caller sized.
-class BitWriter {
+/// OpenEXR's ZIP preprocessing of a chunk's pixel bytes p[0, n), fed in pieces of even length:
+/// s = the bytes of p at even offsets, then those at odd offsets; out[0] = s[0] and
+/// out[k] = s[k] - s[k - 1] + 128 (mod 256). Both steps in one pass over p.
+class ZipPredictor {
  public:
-  explicit BitWriter(uint8_t* out) : begin_(out), out_(out) {}
-  void put(uint32_t value, int count) {  // count <= 32, value < 2^count
-    bits_ |= static_cast<uint64_t>(value) << count_;
-    count_ += count;
-    if (count_ >= 32) {
-      const uint32_t word = static_cast<uint32_t>(bits_);
-      std::memcpy(out_, &word, 4);
-      out_ += 4;
-      bits_ >>= 32;
-      count_ -= 32;
+  /// `out` receives n bytes, n being the total length of the pieces (even).
+  ZipPredictor(uint8_t* out, size_t n) : even_(out), odd_(out + n / 2), odd_begin_(out + n / 2) {}
+
+  void feed(const uint8_t* piece, size_t bytes) {
+    if (bytes == 0) return;
+    if (first_) {
+      first_odd_ = piece[1];
+      first_ = false;
+    }
+    size_t k = 0;
+#if defined(__SSE2__)
+    if (bytes >= 32) {
+      const __m128i low = _mm_set1_epi16(0x00FF);
+      // The byte before each vector, in its lane 15.
+      __m128i before_even = _mm_slli_si128(_mm_cvtsi32_si128(previous_even_), 15);
+      __m128i before_odd = _mm_slli_si128(_mm_cvtsi32_si128(previous_odd_), 15);
+      for (; k + 32 <= bytes; k += 32) {
+        const __m128i a = _mm_loadu_si128(reinterpret_cast<const __m128i*>(piece + k));
+        const __m128i b = _mm_loadu_si128(reinterpret_cast<const __m128i*>(piece + k + 16));
+        const __m128i even = _mm_packus_epi16(_mm_and_si128(a, low), _mm_and_si128(b, low));
+        const __m128i odd = _mm_packus_epi16(_mm_srli_epi16(a, 8), _mm_srli_epi16(b, 8));
+        store_differences(even, before_even, even_);
+        store_differences(odd, before_odd, odd_);
+        even_ += 16;
+        odd_ += 16;
+      }
+      previous_even_ = static_cast<uint8_t>(_mm_extract_epi16(before_even, 7) >> 8);
+      previous_odd_ = static_cast<uint8_t>(_mm_extract_epi16(before_odd, 7) >> 8);
+    }
+#endif
+    for (; k < bytes; k += 2) {
+      *even_++ = static_cast<uint8_t>(piece[k] - previous_even_ + 128);
+      *odd_++ = static_cast<uint8_t>(piece[k + 1] - previous_odd_ + 128);
+      previous_even_ = piece[k];
+      previous_odd_ = piece[k + 1];
     }
   }
-  void byte(uint8_t value) { put(value, 8); }
-  /// Pads to a byte boundary and returns the bytes written.
-  size_t finish() {
-    while (count_ > 0) {
-      *out_++ = static_cast<uint8_t>(bits_ & 0xff);
-      bits_ >>= 8;
-      count_ -= 8;
+
+  /// The same as feed() of `bytes` zero bytes, without reading them.
+  void feed_zeros(size_t bytes) {
+    if (bytes == 0) return;
+    if (first_) {
+      first_odd_ = 0;
+      first_ = false;
     }
-    bits_ = 0;
-    count_ = 0;
-    return static_cast<size_t>(out_ - begin_);
+    const size_t half = bytes / 2;
+    for (uint8_t* out : {even_, odd_}) std::memset(out, 128, half);
+    *even_ = static_cast<uint8_t>(128 - previous_even_);
+    *odd_ = static_cast<uint8_t>(128 - previous_odd_);
+    even_ += half;
+    odd_ += half;
+    previous_even_ = previous_odd_ = 0;
+  }
+
+  /// Completes the first odd byte, whose predecessor is the last even one.
+  void finish() {
+    if (!first_) *odd_begin_ = static_cast<uint8_t>(first_odd_ - previous_even_ + 128);
   }
 
  private:
-  uint8_t* begin_;
-  uint8_t* out_;
-  uint64_t bits_ = 0;
-  int count_ = 0;
+#if defined(__SSE2__)
+  /// out[j] = bytes[j] - (j ? bytes[j - 1] : before[15]) + 128; then before = bytes.
+  static void store_differences(__m128i bytes, __m128i& before, uint8_t* out) {
+    const __m128i shifted = _mm_or_si128(_mm_slli_si128(bytes, 1), _mm_srli_si128(before, 15));
+    const __m128i difference =
+        _mm_add_epi8(_mm_sub_epi8(bytes, shifted), _mm_set1_epi8(static_cast<char>(0x80)));
+    _mm_storeu_si128(reinterpret_cast<__m128i*>(out), difference);
+    before = bytes;
+  }
+#endif
+
+  uint8_t* even_;
+  uint8_t* odd_;
+  uint8_t* odd_begin_;
+  // 128 before the first byte makes out[0] = s[0]; the first odd byte is completed by finish().
+  uint8_t previous_even_ = 128, previous_odd_ = 128, first_odd_ = 0;
+  bool first_ = true;
 };
-
-/// Huffman code lengths (at most `limit` bits) of symbols with frequencies `freq`; symbols with
-/// frequency 0 get length 0. At least two symbols must be used (callers make sure of it), so the
-/// code is complete, as zlib's inflate wants.
-std::vector<uint8_t> huffman_lengths(std::vector<uint32_t> freq, int limit) {
-  const size_t n = freq.size();
-  std::vector<uint8_t> lengths(n, 0);
-  while (true) {
-    // Two-queue Huffman construction over the used symbols sorted by (frequency, symbol).
-    std::vector<int> leaves;
-    for (size_t s = 0; s < n; ++s) {
-      if (freq[s]) leaves.push_back(static_cast<int>(s));
-    }
-    RDPN_CHECK(leaves.size() >= 2) << "Huffman code of " << leaves.size() << " symbols";
-    std::stable_sort(leaves.begin(), leaves.end(), [&](int a, int b) { return freq[a] < freq[b]; });
-    const size_t m = leaves.size();
-    // Nodes 0..m-1 are leaves (in sorted order), m.. are internal; parent[] links them.
-    std::vector<uint64_t> weight(2 * m - 1);
-    std::vector<int> parent(2 * m - 1, -1);
-    for (size_t i = 0; i < m; ++i) weight[i] = freq[leaves[i]];
-    size_t next_leaf = 0, next_inner = m, made = m;
-    auto take = [&]() {
-      if (next_leaf < m && (next_inner >= made || weight[next_leaf] <= weight[next_inner])) {
-        return next_leaf++;
-      }
-      return next_inner++;
-    };
-    while (made < 2 * m - 1) {
-      const size_t a = take(), b = take();
-      weight[made] = weight[a] + weight[b];
-      parent[a] = parent[b] = static_cast<int>(made);
-      ++made;
-    }
-    std::vector<int> depth(2 * m - 1, 0);
-    int longest = 0;
-    for (size_t i = 2 * m - 1; i-- > 0;) {
-      if (parent[i] >= 0) depth[i] = depth[parent[i]] + 1;
-      if (i < m) longest = std::max(longest, depth[i]);
-    }
-    if (longest <= limit) {
-      for (size_t i = 0; i < m; ++i) lengths[leaves[i]] = static_cast<uint8_t>(depth[i]);
-      return lengths;
-    }
-    // Too deep: flatten the distribution and try again (deterministic, rarely needed).
-    for (uint32_t& f : freq) {
-      if (f) f = (f >> 1) | 1;
-    }
-  }
-}
-
-/// Canonical codes of RFC 1951 section 3.2.2, bit-reversed for LSB-first output.
-std::vector<uint16_t> canonical_codes(const std::vector<uint8_t>& lengths) {
-  int count[16] = {0};
-  for (uint8_t length : lengths) ++count[length];
-  count[0] = 0;
-  int next[16] = {0};
-  int code = 0;
-  for (int bits = 1; bits < 16; ++bits) {
-    code = (code + count[bits - 1]) << 1;
-    next[bits] = code;
-  }
-  std::vector<uint16_t> codes(lengths.size(), 0);
-  for (size_t s = 0; s < lengths.size(); ++s) {
-    const int length = lengths[s];
-    if (!length) continue;
-    int value = next[length]++, reversed = 0;
-    for (int bit = 0; bit < length; ++bit) reversed |= ((value >> bit) & 1) << (length - 1 - bit);
-    codes[s] = static_cast<uint16_t>(reversed);
-  }
-  return codes;
-}
-
-/// Deflate's length symbols: for a match length 3..258, its symbol (257..285), extra bits and
-/// their value.
-struct LengthCode {
-  uint16_t symbol;
-  uint8_t extra_bits;
-  uint16_t extra;
-};
-
-const std::array<LengthCode, 259>& length_codes() {
-  static const std::array<LengthCode, 259> table = [] {
-    static constexpr int kBase[29] = {3,  4,  5,  6,   7,   8,   9,   10,  11, 13,
-                                      15, 17, 19, 23,  27,  31,  35,  43,  51, 59,
-                                      67, 83, 99, 115, 131, 163, 195, 227, 258};
-    static constexpr int kExtra[29] = {0, 0, 0, 0, 0, 0, 0, 0, 1, 1, 1, 1, 2, 2, 2,
-                                       2, 3, 3, 3, 3, 4, 4, 4, 4, 5, 5, 5, 5, 0};
-    std::array<LengthCode, 259> codes{};
-    for (int symbol = 0; symbol < 29; ++symbol) {
-      const int last = symbol == 28 ? 258 : kBase[symbol + 1] - 1;
-      for (int length = kBase[symbol]; length <= last && length <= 258; ++length) {
-        codes[length] = {static_cast<uint16_t>(257 + symbol), static_cast<uint8_t>(kExtra[symbol]),
-                         static_cast<uint16_t>(length - kBase[symbol])};
-      }
-    }
-    return codes;
-  }();
-  return table;
-}
-
-/// A zlib stream (RFC 1950) of data[0, n): one dynamic-Huffman deflate block of literals and
-/// distance-1 matches. Returns its size; `out` must hold compressed_bound(n) bytes.
-size_t compressed_bound(size_t n) {
-  return 2 * n + 1024;  // <= 15 bits per byte, plus the block header and the checksum
-}
-
-size_t rle_zlib_compress(const uint8_t* data, size_t n, uint8_t* out) {
-  // Tokens: 0..255 literals, 256 + (length - 3) matches of distance 1.
-  thread_local std::vector<uint16_t> token_buffer;
-  if (token_buffer.size() < n + 1) token_buffer.resize(n + 1);
-  uint16_t* const tokens = token_buffer.data();
-  uint16_t* token = tokens;
-  uint32_t freq[286] = {0};
-  const std::array<LengthCode, 259>& lengths = length_codes();
-  uint64_t s1 = 1, s2 = 0;  // Adler-32, reduced every 4096 literals and at every run
-  size_t pending = 0;
-  size_t i = 0;
-  while (i < n) {
-    const uint8_t value = data[i];
-    if (i == 0 || value != data[i - 1]) {
-      *token++ = value;
-      ++freq[value];
-      s1 += value;
-      s2 += s1;
-      ++i;
-      if (++pending == 4096) {
-        s1 %= kAdlerBase;
-        s2 %= kAdlerBase;
-        pending = 0;
-      }
-      continue;
-    }
-    size_t run = run_length(data + i, n - i, value);
-    i += run;
-    // Adler-32 of `run` bytes of `value`, in closed form.
-    s1 %= kAdlerBase;
-    s2 %= kAdlerBase;
-    pending = 0;
-    adler32_add_run(s1, s2, value, run);
-    while (run >= 3) {
-      size_t length = std::min<size_t>(run, 258);
-      if (run > 258 && run - 258 < 3) length = run - 3;
-      *token++ = static_cast<uint16_t>(256 + length - 3);
-      ++freq[lengths[length].symbol];
-      run -= length;
-    }
-    for (; run > 0; --run) {
-      *token++ = value;
-      ++freq[value];
-    }
-  }
-  s1 %= kAdlerBase;
-  s2 %= kAdlerBase;
-  ++freq[256];  // end of block
-  if (std::count_if(std::begin(freq), std::end(freq), [](uint32_t f) { return f != 0; }) < 2) {
-    ++freq[0];  // a complete code needs two symbols (only for an empty input)
-  }
-
-  const std::vector<uint8_t> lit_lengths =
-      huffman_lengths(std::vector<uint32_t>(std::begin(freq), std::end(freq)), 15);
-  const std::vector<uint16_t> lit_codes = canonical_codes(lit_lengths);
-  // Distance codes 0 and 1, one bit each (a complete code; only distance 1, code 0, is used).
-  const std::array<uint8_t, 2> dist_lengths = {1, 1};
-  int hlit = 286;
-  while (hlit > 257 && lit_lengths[hlit - 1] == 0) --hlit;
-  const int hdist = 2;
-
-  // The code lengths, run-length coded with symbols 16, 17, 18 (RFC 1951 section 3.2.7).
-  std::vector<uint8_t> all(lit_lengths.begin(), lit_lengths.begin() + hlit);
-  all.insert(all.end(), dist_lengths.begin(), dist_lengths.end());
-  struct CodeLength {
-    uint8_t symbol, extra_bits, extra;
-  };
-  std::vector<CodeLength> cl_tokens;
-  std::vector<uint32_t> cl_freq(19, 0);
-  for (size_t k = 0; k < all.size();) {
-    const uint8_t length = all[k];
-    size_t repeat = 1;
-    while (k + repeat < all.size() && all[k + repeat] == length) ++repeat;
-    size_t left = repeat;
-    if (length == 0) {
-      while (left >= 11) {
-        const size_t take = std::min<size_t>(left, 138);
-        cl_tokens.push_back({18, 7, static_cast<uint8_t>(take - 11)});
-        left -= take;
-      }
-      if (left >= 3) {
-        cl_tokens.push_back({17, 3, static_cast<uint8_t>(left - 3)});
-        left = 0;
-      }
-    } else {
-      cl_tokens.push_back({length, 0, 0});
-      --left;
-      while (left >= 3) {
-        const size_t take = std::min<size_t>(left, 6);
-        cl_tokens.push_back({16, 2, static_cast<uint8_t>(take - 3)});
-        left -= take;
-      }
-    }
-    for (; left > 0; --left) cl_tokens.push_back({length, 0, 0});
-    k += repeat;
-  }
-  for (const CodeLength& t : cl_tokens) ++cl_freq[t.symbol];
-  if (std::count_if(cl_freq.begin(), cl_freq.end(), [](uint32_t f) { return f != 0; }) < 2) {
-    ++cl_freq[cl_freq[0] ? 1 : 0];  // keep the code-length code complete
-  }
-  const std::vector<uint8_t> cl_lengths = huffman_lengths(cl_freq, 7);
-  const std::vector<uint16_t> cl_codes = canonical_codes(cl_lengths);
-  static constexpr int kOrder[19] = {16, 17, 18, 0, 8,  7, 9,  6, 10, 5,
-                                     11, 4,  12, 3, 13, 2, 14, 1, 15};
-  int hclen = 19;
-  while (hclen > 4 && cl_lengths[kOrder[hclen - 1]] == 0) --hclen;
-
-  // Every token's code (and a match's extra bits and distance bit) as one (bits, count) pair.
-  uint32_t token_bits[256 + 256];
-  uint8_t token_count[256 + 256];
-  for (int t = 0; t < 256; ++t) {
-    token_bits[t] = lit_codes[t];
-    token_count[t] = lit_lengths[t];
-  }
-  for (int length = 3; length <= 258; ++length) {
-    const LengthCode& code = lengths[length];
-    const int t = 256 + length - 3;
-    const int count = lit_lengths[code.symbol];
-    // Then the extra bits, then distance code 0 (one bit, 0).
-    token_bits[t] = lit_codes[code.symbol] | (static_cast<uint32_t>(code.extra) << count);
-    token_count[t] = static_cast<uint8_t>(count + code.extra_bits + 1);
-  }
-
-  BitWriter bits(out);
-  bits.byte(0x78);  // deflate, 32 KiB window
-  bits.byte(0x01);  // (0x7801 % 31 == 0), no dictionary, "fastest"
-  bits.put(1, 1);   // BFINAL
-  bits.put(2, 2);   // BTYPE = 10: dynamic Huffman
-  bits.put(static_cast<uint32_t>(hlit - 257), 5);
-  bits.put(static_cast<uint32_t>(hdist - 1), 5);
-  bits.put(static_cast<uint32_t>(hclen - 4), 4);
-  for (int k = 0; k < hclen; ++k) bits.put(cl_lengths[kOrder[k]], 3);
-  for (const CodeLength& t : cl_tokens) {
-    bits.put(cl_codes[t.symbol], cl_lengths[t.symbol]);
-    if (t.extra_bits) bits.put(t.extra, t.extra_bits);
-  }
-  for (const uint16_t* t = tokens; t < token; ++t) bits.put(token_bits[*t], token_count[*t]);
-  bits.put(lit_codes[256], lit_lengths[256]);
-  size_t size = bits.finish();
-  const uint32_t adler = static_cast<uint32_t>((s2 << 16) | s1);
-  for (int shift = 24; shift >= 0; shift -= 8) out[size++] = static_cast<uint8_t>(adler >> shift);
-  return size;
-}
-
-/// OpenEXR's ZIP preprocessing, first step, for one piece of the chunk: the bytes at even
-/// offsets go to `even`, the others to `odd` (pieces have even length and offset).
-void split_bytes(const uint8_t* __restrict in, size_t pairs, uint8_t* __restrict even,
-                 uint8_t* __restrict odd) {
-  for (size_t k = 0; k < pairs; ++k) {
-    even[k] = in[2 * k];
-    odd[k] = in[2 * k + 1];
-  }
-}
-
-/// The second step: each byte replaced by its difference to the one before, + 128.
-void predict_bytes(const uint8_t* __restrict in, size_t n, uint8_t* __restrict out) {
-  if (n == 0) return;
-  out[0] = in[0];
-  for (size_t k = 1; k < n; ++k) out[k] = static_cast<uint8_t>(in[k] - in[k - 1] + 128);
-}
 
 bool all_zero(const char* data, size_t n) {
   uint64_t any = 0;
@@ -460,8 +258,8 @@ const std::string& zero_chunk_stream(size_t n) {
   if (found != streams.end()) return found->second;
   std::vector<uint8_t> predicted(n, 128);
   if (n) predicted[0] = 0;
-  std::vector<uint8_t> stream(compressed_bound(n));
-  const size_t size = rle_zlib_compress(predicted.data(), n, stream.data());
+  std::vector<uint8_t> stream(run_zlib_bound(n));
+  const size_t size = run_zlib_compress(predicted.data(), n, stream.data());
   std::string data = size < n ? std::string(reinterpret_cast<const char*>(stream.data()), size)
                               : std::string(n, '\0');
   return streams.emplace(n, std::move(data)).first->second;
@@ -471,15 +269,22 @@ const std::string& zero_chunk_stream(size_t n) {
 /// bytes, or the pixel bytes themselves when that is not smaller (as OpenEXR does). The pixel
 /// bytes of a line are each channel's row, in channel-name order.
 void encode_zip_chunk(const std::array<const char*, kChannels.size()>& bases,
-                      const std::array<size_t, kChannels.size()>& order, int width, int y0, int y1,
-                      std::string& out) {
+                      const std::array<size_t, kChannels.size()>& order, int width,
+                      const LabelExtent& extent, int y0, int y1, std::string& out) {
   const size_t row_bytes = static_cast<size_t>(width) * 4;
   const size_t n = row_bytes * order.size() * static_cast<size_t>(y1 - y0);
+  // The bytes of row y that may be non-zero: [begin, end).
+  auto nonzero = [&](int y, size_t& begin, size_t& end) {
+    begin = extent.known() ? 4 * static_cast<size_t>(extent.begin[y]) : 0;
+    end = extent.known() ? 4 * static_cast<size_t>(extent.end[y]) : row_bytes;
+  };
   // Chunks of background only (all bytes zero) are common: their stream depends only on n.
   bool zero = true;
   for (int y = y0; y < y1 && zero; ++y) {
+    size_t begin, end;
+    nonzero(y, begin, end);
     for (size_t c : order) {
-      if (!all_zero(bases[c] + static_cast<size_t>(y) * row_bytes, row_bytes)) {
+      if (!all_zero(bases[c] + static_cast<size_t>(y) * row_bytes + begin, end - begin)) {
         zero = false;
         break;
       }
@@ -489,23 +294,23 @@ void encode_zip_chunk(const std::array<const char*, kChannels.size()>& bases,
     out = zero_chunk_stream(n);
     return;
   }
-  thread_local std::vector<uint8_t> split, predicted, stream;
-  split.resize(n);
+  thread_local std::vector<uint8_t> predicted, stream;
   predicted.resize(n);
-  stream.resize(compressed_bound(n));
-  uint8_t* even = split.data();
-  uint8_t* odd = split.data() + n / 2;
+  stream.resize(run_zlib_bound(n));
+  ZipPredictor predictor(predicted.data(), n);
   for (int y = y0; y < y1; ++y) {
+    size_t begin, end;
+    nonzero(y, begin, end);
     for (size_t c : order) {
       const auto* row =
           reinterpret_cast<const uint8_t*>(bases[c]) + static_cast<size_t>(y) * row_bytes;
-      split_bytes(row, row_bytes / 2, even, odd);
-      even += row_bytes / 2;
-      odd += row_bytes / 2;
+      predictor.feed_zeros(begin);
+      predictor.feed(row + begin, end - begin);
+      predictor.feed_zeros(row_bytes - end);
     }
   }
-  predict_bytes(split.data(), n, predicted.data());
-  const size_t size = rle_zlib_compress(predicted.data(), n, stream.data());
+  predictor.finish();
+  const size_t size = run_zlib_compress(predicted.data(), n, stream.data());
   if (size < n) {
     out.assign(reinterpret_cast<const char*>(stream.data()), size);
     return;
@@ -517,7 +322,7 @@ void encode_zip_chunk(const std::array<const char*, kChannels.size()>& bases,
   }
 }
 
-std::string encode_label_exr(const LabelImage& labels) {
+std::string encode_label_exr(const LabelImage& labels, const LabelExtent& extent) {
   const int width = labels.width, height = labels.height;
   // Channels in name order, as OpenEXR stores them (ChannelList is sorted by name).
   std::array<size_t, kChannels.size()> order{};
@@ -570,7 +375,8 @@ std::string encode_label_exr(const LabelImage& labels) {
   // Chunks are independent: compressed in parallel, written in order.
   tbb::parallel_for(0, chunks, [&](int chunk) {
     const int y0 = chunk * kZipLines;
-    encode_zip_chunk(bases, order, width, y0, std::min(height, y0 + kZipLines), data[chunk]);
+    encode_zip_chunk(bases, order, width, extent, y0, std::min(height, y0 + kZipLines),
+                     data[chunk]);
   });
   uint64_t offset = file.size() + 8 * static_cast<uint64_t>(chunks);
   const uint64_t table = offset;
@@ -615,9 +421,10 @@ bool LabelImage::has_size(int w, int h) const {
   return true;
 }
 
-void write_label_exr(const fs::path& file, const LabelImage& labels) {
+void write_label_exr(const fs::path& file, const LabelImage& labels, const LabelExtent& extent) {
   check_sizes(labels);
-  write_file_atomic(file, encode_label_exr(labels));
+  check_extent(labels, extent);
+  write_file_atomic(file, encode_label_exr(labels, extent));
 }
 
 LabelImage read_label_exr(const fs::path& file) {

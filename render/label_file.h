@@ -31,8 +31,22 @@ struct LabelImage {
   size_t pixel_count() const { return static_cast<size_t>(width) * height; }
 };
 
-/// Writes `labels` atomically as described above.
-void write_label_exr(const std::filesystem::path& file, const LabelImage& labels);
+/// Where the maps of a LabelImage may be non-zero: in row v, columns [begin[v], end[v]) (begin ==
+/// end: nowhere); every map is 0 outside. Unknown (anywhere) while the vectors are empty.
+struct LabelExtent {
+  std::vector<int> begin, end;  // one entry per row when known
+
+  bool known() const { return !begin.empty(); }
+  void clear() {
+    begin.clear();
+    end.clear();
+  }
+};
+
+/// Writes `labels` atomically as described above. A known `extent` must describe `labels` (it
+/// lets the encoder skip the zeros outside it); the file does not depend on it.
+void write_label_exr(const std::filesystem::path& file, const LabelImage& labels,
+                     const LabelExtent& extent = {});
 
 /// Reads a label file; throws rdpn::Error naming the file and the channel that is missing or of
 /// the wrong type, for a missing, truncated or non-EXR file, and for a data window that is not

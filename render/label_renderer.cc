@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <climits>
 #include <cmath>
+#include <cstring>
 #include <mutex>
 
 #include "render/error.h"
@@ -17,7 +18,7 @@ namespace rdpn {
 struct LabelRenderer::Scratch {
   std::vector<uint8_t> blocks;         // the label pass's 4 x 4 blocks to trace (image)
   std::vector<uint8_t> state, wanted;  // amodal_silhouette, per pixel of an instance's box
-  std::vector<RayHit> hits;            // amodal_silhouette, per pixel of an instance's box
+  std::vector<uint8_t> hit;            // amodal_silhouette, per pixel of an instance's box
 };
 
 /// Scratch buffers of finished render_into calls, handed out again (thread-safe).
@@ -34,7 +35,7 @@ class LabelRenderer::ScratchPool {
     // Boxes on the enlarged canvas can be 9 images large: such buffers are not kept.
     constexpr size_t kKeep = size_t{1} << 20;
     if (scratch->state.capacity() > kKeep) {
-      std::vector<RayHit>().swap(scratch->hits);
+      std::vector<uint8_t>().swap(scratch->hit);
       std::vector<uint8_t>().swap(scratch->state);
       std::vector<uint8_t>().swap(scratch->wanted);
     }
@@ -225,25 +226,46 @@ void fill_span(const std::vector<const ObjectModel*>& models, const std::vector<
 }
 
 /// Label maps of rows [v_begin, v_end): filled from the hits in the traced 4 x 4 blocks
-/// (`blocks`, per_row per band), background (and a miss in `hits`) in the others.
+/// (`blocks`, per_row per band), background (and a miss in `hits`) in the others, where they are
+/// not background already: outside a known `previous` extent they are.
 void fill_label_rows(const std::vector<const ObjectModel*>& models, const uint8_t* blocks,
-                     int per_row, int v_begin, int v_end, std::vector<RayHit>& hits,
-                     LabelImage& labels) {
+                     int per_row, const LabelExtent& previous, int v_begin, int v_end,
+                     std::vector<RayHit>& hits, LabelImage& labels) {
   const int width = labels.width;
   for (int v = v_begin; v < v_end; ++v) {
     const uint8_t* band = blocks + static_cast<size_t>(v / 4) * per_row;
     const size_t row = static_cast<size_t>(v) * width;
+    const int old_begin = previous.known() ? previous.begin[v] : 0;
+    const int old_end = previous.known() ? previous.end[v] : width;
     for (int begin = 0; begin < per_row;) {
       int end = begin + 1;
       while (end < per_row && (band[end] != 0) == (band[begin] != 0)) ++end;
       const int u0 = 4 * begin, u1 = std::min(4 * end, width);
-      const size_t count = static_cast<size_t>(u1 - u0);
       if (band[begin]) {
-        fill_span(models, hits, row + u0, count, labels);
+        fill_span(models, hits, row + u0, static_cast<size_t>(u1 - u0), labels);
       } else {
-        clear_span(row + u0, count, hits, labels);
+        const int c0 = std::max(u0, old_begin), c1 = std::min(u1, old_end);
+        if (c0 < c1) clear_span(row + c0, static_cast<size_t>(c1 - c0), hits, labels);
       }
       begin = end;
+    }
+  }
+}
+
+/// The extent of the label maps that fill_label_rows makes from `blocks`: in each row, from the
+/// first traced block to the end of the last one.
+void blocks_extent(const uint8_t* blocks, int per_row, int width, int height, LabelExtent& extent) {
+  extent.begin.assign(static_cast<size_t>(height), 0);
+  extent.end.assign(static_cast<size_t>(height), 0);
+  for (int v = 0; v < height; v += 4) {
+    const uint8_t* band = blocks + static_cast<size_t>(v / 4) * per_row;
+    int first = 0, last = per_row - 1;
+    while (first < per_row && !band[first]) ++first;
+    while (last >= first && !band[last]) --last;
+    if (first > last) continue;
+    for (int row = v; row < std::min(v + 4, height); ++row) {
+      extent.begin[row] = 4 * first;
+      extent.end[row] = std::min(4 * (last + 1), width);
     }
   }
 }
@@ -268,13 +290,34 @@ void mark_blocks(const Intrinsics& camera, const std::vector<const ModelInfo*>& 
   }
 }
 
+/// Makes result.mask a zero image of the camera's size. Pixels it holds alone (not shared with
+/// another cv::Mat) are reused, and then only the box of the silhouette they hold (result as the
+/// last amodal_silhouette left it) is cleared.
+void clear_silhouette(const Intrinsics& camera, AmodalSilhouette& result) {
+  cv::Mat& mask = result.mask;
+  const bool reusable = mask.rows == camera.height && mask.cols == camera.width &&
+                        mask.type() == CV_8U && mask.isContinuous() && mask.u != nullptr &&
+                        mask.u->refcount == 1;
+  if (!reusable) {
+    mask = cv::Mat::zeros(camera.height, camera.width, CV_8U);
+    return;
+  }
+  if (result.px_count_all == 0) return;  // nothing was set
+  const std::array<int, 4>& box = result.bbox_obj;
+  const int u0 = std::max(box[0], 0), u1 = std::min(box[0] + box[2] + 1, camera.width);
+  for (int v = std::max(box[1], 0); v < std::min(box[1] + box[3] + 1, camera.height); ++v) {
+    if (u0 < u1) std::memset(mask.ptr<uint8_t>(v) + u0, 0, static_cast<size_t>(u1 - u0));
+  }
+}
+
 /// The amodal silhouette of instance `instance` (`alone`: a scene of it alone) within `rect`,
-/// into `result`; `state`, `wanted` and `hits` are working buffers (any contents).
+/// into `result` (as the last call left it, or new); `state`, `wanted` and `hit` are working
+/// buffers (any contents).
 void amodal_silhouette(const FrameScene& alone, const Intrinsics& camera,
                        const std::vector<RayHit>& frame_hits, int instance, const PixelRect& rect,
                        TraceMode mode, std::vector<uint8_t>& state, std::vector<uint8_t>& wanted,
-                       std::vector<RayHit>& hits, AmodalSilhouette& result) {
-  zero_image(result.mask, camera.height, camera.width, CV_8U);
+                       std::vector<uint8_t>& hit, AmodalSilhouette& result) {
+  clear_silhouette(camera, result);
   result.px_count_all = 0;
   result.bbox_obj = {-1, -1, -1, -1};
   if (rect.empty()) return;
@@ -282,7 +325,7 @@ void amodal_silhouette(const FrameScene& alone, const Intrinsics& camera,
   // state 1: known inside (visible in the frame); wanted: to trace against the instance alone.
   state.resize(count);
   wanted.resize(count);
-  hits.resize(count);
+  hit.resize(count);
   for (int v = rect.v0; v < rect.v1; ++v) {
     for (int u = rect.u0; u < rect.u1; ++u) {
       const size_t local = static_cast<size_t>(v - rect.v0) * rect.width() + (u - rect.u0);
@@ -299,12 +342,12 @@ void amodal_silhouette(const FrameScene& alone, const Intrinsics& camera,
       wanted[local] = first.instance != instance && first.hit() ? 1 : 0;
     }
   }
-  alone.trace(camera, rect, hits.data(), wanted.data(), mode);
+  alone.trace_any(camera, rect, hit.data(), wanted.data(), mode);
   int u_min = INT32_MAX, v_min = INT32_MAX, u_max = INT32_MIN, v_max = INT32_MIN;
   for (int v = rect.v0; v < rect.v1; ++v) {
     for (int u = rect.u0; u < rect.u1; ++u) {
       const size_t local = static_cast<size_t>(v - rect.v0) * rect.width() + (u - rect.u0);
-      const bool inside = state[local] == 1 || (wanted[local] && hits[local].hit());
+      const bool inside = state[local] == 1 || (wanted[local] && hit[local]);
       if (!inside) continue;
       ++result.px_count_all;
       u_min = std::min(u_min, u);
@@ -360,21 +403,33 @@ void LabelRenderer::render_into(const Intrinsics& camera, const std::vector<GtIn
   // Primary rays only where something can be hit; the rest is background.
   const PixelRect image{0, 0, camera.width, camera.height};
   mark_blocks(camera, boxes, instances, !extras.empty(), scratch->blocks);
-  frame.hits.resize(static_cast<size_t>(camera.width) * camera.height);
+  const size_t pixels = static_cast<size_t>(camera.width) * camera.height;
+  if (frame.hits.size() != pixels) {
+    frame.extent.clear();  // the hits were of another image: clear everything
+    frame.hits.resize(pixels);
+  }
   {
     const FrameScene scene(caster_, meshes);
     scene.trace_blocks(camera, image, frame.hits.data(), scratch->blocks.data(),
                        options.trace_mode);
   }
+  // What is background already: outside the last pass's extent, when the maps are the same size.
+  LabelExtent previous;
+  if (frame.labels.has_size(camera.width, camera.height) &&
+      frame.extent.begin.size() == static_cast<size_t>(camera.height)) {
+    previous = std::move(frame.extent);
+  }
+  frame.extent.clear();
   if (!frame.labels.has_size(camera.width, camera.height)) {
     frame.labels.resize(camera.width, camera.height);
   }
   const int per_row = trace_blocks_per_row(image);
   tbb::parallel_for(tbb::blocked_range<int>(0, camera.height, 16),
                     [&](const tbb::blocked_range<int>& rows) {
-                      fill_label_rows(models, scratch->blocks.data(), per_row, rows.begin(),
-                                      rows.end(), frame.hits, frame.labels);
+                      fill_label_rows(models, scratch->blocks.data(), per_row, previous,
+                                      rows.begin(), rows.end(), frame.hits, frame.labels);
                     });
+  blocks_extent(scratch->blocks.data(), per_row, camera.width, camera.height, frame.extent);
 
   if (!options.amodal) frame.amodal.clear();
   if (options.amodal) {
@@ -385,7 +440,7 @@ void LabelRenderer::render_into(const Intrinsics& camera, const std::vector<GtIn
       const PixelRect rect =
           projected_box(camera, models[i]->info, instances[i].cam_from_obj, canvas);
       amodal_silhouette(alone, camera, frame.hits, static_cast<int>(i), rect, options.trace_mode,
-                        scratch->state, scratch->wanted, scratch->hits, frame.amodal[i]);
+                        scratch->state, scratch->wanted, scratch->hit, frame.amodal[i]);
     }
   }
   scratch_->give(std::move(scratch));

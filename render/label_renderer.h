@@ -27,7 +27,9 @@ struct AmodalSilhouette {
 };
 
 struct RenderedFrame {
-  LabelImage labels;                     // per-pixel maps of the visible surface
+  LabelImage labels;  // per-pixel maps of the visible surface
+  // Where `labels` may be non-zero (outside, `hits` are misses too), as the label pass left them.
+  LabelExtent extent;
   std::vector<RayHit> hits;              // the primary hits behind `labels` (row-major)
   std::vector<AmodalSilhouette> amodal;  // one per instance, in instance order (empty if off)
 };
@@ -62,8 +64,13 @@ class LabelRenderer {
                        const std::vector<ExtraInstance>& extras = {}) const;
   /// The same as render(), into `frame`: its buffers are reused when they have the right size
   /// (for callers that render many frames; allocating them is a large part of a frame's cost).
-  /// Every map, hit and mask of `frame` is replaced. An amodal mask whose pixels are shared with
-  /// another cv::Mat is not written to but replaced by a new one. Thread-safe (on distinct
+  /// Every map, hit and mask of `frame` is replaced. What the last render_into into `frame` left
+  /// as background is taken to be background still and not written again: pixels outside a
+  /// known frame.extent, and the pixels of an amodal mask outside its bbox_obj (all of them when
+  /// its px_count_all is 0). A caller that changes labels or hits between calls must clear() the
+  /// extent; one that draws into an amodal mask must give it pixels of its own (or set its
+  /// px_count_all and bbox_obj to cover what it drew). An amodal mask whose pixels are shared
+  /// with another cv::Mat is not written to but replaced by a new one. Thread-safe (on distinct
   /// frames).
   void render_into(const Intrinsics& camera, const std::vector<GtInstance>& instances,
                    const LabelPassOptions& options, const std::vector<ExtraInstance>& extras,

@@ -147,9 +147,17 @@ RayHit hit_from(float tfar, unsigned inst_id, unsigned prim_id, float u, float v
   return hit;
 }
 
+/// Where a trace delivers its results: the closest hit of each pixel (`hits`), or only whether
+/// its ray hits anything at all (`any`: 1 or 0, from Embree's occlusion query, which tests the
+/// same rays against the same triangles and stops at the first hit). One of them is set.
+struct TraceOutput {
+  RayHit* hits = nullptr;
+  uint8_t* any = nullptr;
+};
+
 // Traces row v of `rect` with single rays; `band_blocks` (optional) says which 4-pixel blocks.
 void trace_row_single(RTCScene scene, const Intrinsics& camera, const PixelRect& rect, int v,
-                      RayHit* hits, const uint8_t* wanted, const uint8_t* band_blocks) {
+                      const TraceOutput& out, const uint8_t* wanted, const uint8_t* band_blocks) {
   RTCIntersectContext context;
   rtcInitIntersectContext(&context);
   for (int u = rect.u0; u < rect.u1; ++u) {
@@ -158,11 +166,16 @@ void trace_row_single(RTCScene scene, const Intrinsics& camera, const PixelRect&
     if (band_blocks && !band_blocks[(u - rect.u0) / 4]) continue;
     RTCRayHit ray_hit;
     init_ray(camera, u, v, ray_hit.ray);
+    if (out.any) {
+      rtcOccluded1(scene, &context, &ray_hit.ray);
+      out.any[index] = ray_hit.ray.tfar < 0.f ? 1 : 0;  // Embree sets tfar to -inf on a hit
+      continue;
+    }
     ray_hit.hit.geomID = kInvalidId;
     ray_hit.hit.instID[0] = kInvalidId;
     rtcIntersect1(scene, &context, &ray_hit);
-    hits[index] = hit_from(ray_hit.ray.tfar, ray_hit.hit.instID[0], ray_hit.hit.primID,
-                           ray_hit.hit.u, ray_hit.hit.v);
+    out.hits[index] = hit_from(ray_hit.ray.tfar, ray_hit.hit.instID[0], ray_hit.hit.primID,
+                               ray_hit.hit.u, ray_hit.hit.v);
   }
 }
 
@@ -186,7 +199,8 @@ struct RectDirections {
 // Traces the 4-row band starting at v0 as 4 x 4 packets; `band_blocks` (optional) says which
 // blocks of the band to trace.
 void trace_band_packet16(RTCScene scene, const RectDirections& directions, const PixelRect& rect,
-                         int v0, RayHit* hits, const uint8_t* wanted, const uint8_t* band_blocks) {
+                         int v0, const TraceOutput& out, const uint8_t* wanted,
+                         const uint8_t* band_blocks) {
   RTCIntersectContext context;
   rtcInitIntersectContext(&context);
   context.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
@@ -220,10 +234,21 @@ void trace_band_packet16(RTCScene scene, const RectDirections& directions, const
       packet.hit.instID[0][lane] = kInvalidId;
     }
     if (active == 0) continue;
+    if (out.any) {
+      // Without the coherent hint: Embree 3.13's coherent occlusion path was found to take
+      // minutes for one frame here.
+      RTCIntersectContext any_context;
+      rtcInitIntersectContext(&any_context);
+      rtcOccluded16(valid, scene, &any_context, &packet.ray);
+      for (int lane = 0; lane < 16; ++lane) {
+        if (valid[lane]) out.any[index_of[lane]] = packet.ray.tfar[lane] < 0.f ? 1 : 0;
+      }
+      continue;
+    }
     rtcIntersect16(valid, scene, &context, &packet);
     for (int lane = 0; lane < 16; ++lane) {
       if (!valid[lane]) continue;
-      hits[index_of[lane]] =
+      out.hits[index_of[lane]] =
           hit_from(packet.ray.tfar[lane], packet.hit.instID[0][lane], packet.hit.primID[lane],
                    packet.hit.u[lane], packet.hit.v[lane]);
     }
@@ -232,8 +257,9 @@ void trace_band_packet16(RTCScene scene, const RectDirections& directions, const
 
 /// Traces `rect` (pixels with `wanted`, blocks with `blocks`, both optional) in parallel over
 /// bands of 4 rows: each pixel's result depends only on its ray (and its packet's rays).
-void trace_rect(RTCScene scene, const Intrinsics& camera, const PixelRect& rect, RayHit* hits,
-                const uint8_t* wanted, const uint8_t* blocks, TraceMode mode) {
+void trace_rect(RTCScene scene, const Intrinsics& camera, const PixelRect& rect,
+                const TraceOutput& out, const uint8_t* wanted, const uint8_t* blocks,
+                TraceMode mode) {
   if (rect.empty()) return;
   const RectDirections directions(camera, rect);
   const int bands = trace_blocks_per_column(rect);
@@ -245,11 +271,11 @@ void trace_rect(RTCScene scene, const Intrinsics& camera, const PixelRect& rect,
           const uint8_t* band_blocks =
               blocks ? blocks + static_cast<size_t>(band) * per_row : nullptr;
           if (mode == TraceMode::kPacket16) {
-            trace_band_packet16(scene, directions, rect, v0, hits, wanted, band_blocks);
+            trace_band_packet16(scene, directions, rect, v0, out, wanted, band_blocks);
             continue;
           }
           for (int v = v0; v < std::min(v0 + 4, rect.v1); ++v) {
-            trace_row_single(scene, camera, rect, v, hits, wanted, band_blocks);
+            trace_row_single(scene, camera, rect, v, out, wanted, band_blocks);
           }
         }
       });
@@ -272,13 +298,19 @@ FrameScene& FrameScene::operator=(FrameScene&&) noexcept = default;
 
 void FrameScene::trace(const Intrinsics& camera, const PixelRect& rect, RayHit* hits,
                        const uint8_t* wanted, TraceMode mode) const {
-  trace_rect(impl_->scene, camera, rect, hits, wanted, nullptr, mode);
+  trace_rect(impl_->scene, camera, rect, TraceOutput{hits, nullptr}, wanted, nullptr, mode);
+}
+
+void FrameScene::trace_any(const Intrinsics& camera, const PixelRect& rect, uint8_t* any,
+                           const uint8_t* wanted, TraceMode mode) const {
+  RDPN_CHECK(any != nullptr) << "trace_any without output";
+  trace_rect(impl_->scene, camera, rect, TraceOutput{nullptr, any}, wanted, nullptr, mode);
 }
 
 void FrameScene::trace_blocks(const Intrinsics& camera, const PixelRect& rect, RayHit* hits,
                               const uint8_t* blocks, TraceMode mode) const {
   RDPN_CHECK(blocks != nullptr) << "trace_blocks without blocks";
-  trace_rect(impl_->scene, camera, rect, hits, nullptr, blocks, mode);
+  trace_rect(impl_->scene, camera, rect, TraceOutput{hits, nullptr}, nullptr, blocks, mode);
 }
 
 namespace {

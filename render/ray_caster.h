@@ -102,6 +102,12 @@ class FrameScene {
   void trace(const Intrinsics& camera, const PixelRect& rect, RayHit* hits,
              const uint8_t* wanted = nullptr, TraceMode mode = TraceMode::kPacket16) const;
 
+  /// Like trace(), but only whether each traced pixel's ray hits anything:
+  /// any[(v - v0) * rect.width() + (u - u0)] = 1 exactly where trace() would give a hit, else 0.
+  /// Cheaper than trace() (Embree's occlusion query stops at the first hit).
+  void trace_any(const Intrinsics& camera, const PixelRect& rect, uint8_t* any,
+                 const uint8_t* wanted = nullptr, TraceMode mode = TraceMode::kPacket16) const;
+
   /// Like trace() without `wanted`, but only for the 4 x 4 pixel blocks of `rect` whose entry
   /// blocks[bv * trace_blocks_per_row(rect) + bu] is non-zero (block (bu, bv) starts at pixel
   /// (u0 + 4 bu, v0 + 4 bv)); the pixels of the other blocks are left untouched. The packets

@@ -22,6 +22,7 @@ add_executable(rdpn_render_tests
   render/physics_test.cc
   render/recipe_dataset_test.cc
   render/recipe_test.cc
+  render/run_deflate_test.cc
   render/sensor_noise_test.cc
   render/test_meshes.cc
   render/test_paths.cc
@@ -32,7 +33,9 @@ target_compile_definitions(rdpn_render_tests PRIVATE
   RDPN_SHARED_DIR="${RDPN_SHARED_DIR}"
   RDPN_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   RDPN_RENDER_BINARY="$<TARGET_FILE:rdpn-render>")
-target_link_libraries(rdpn_render_tests PRIVATE rdpn_render GTest::gtest GTest::gtest_main TBB::tbb OpenEXR::OpenEXR)
+find_package(ZLIB REQUIRED)  # run_deflate_test inflates the encoder's streams with zlib
+target_link_libraries(rdpn_render_tests PRIVATE rdpn_render GTest::gtest GTest::gtest_main TBB::tbb OpenEXR::OpenEXR
+                      ZLIB::ZLIB)
 add_dependencies(rdpn_render_tests rdpn-render)
 gtest_discover_tests(rdpn_render_tests DISCOVERY_TIMEOUT 60)
 

@@ -177,7 +177,7 @@ int main(int argc, char** argv) {
         }
       }
       t = thread_cpu_ms();
-      rdpn::write_label_exr(out / "labels.exr", frame.labels);
+      rdpn::write_label_exr(out / "labels.exr", frame.labels, frame.extent);  // as the run does
       exr += thread_cpu_ms() - t;
       exr_bytes += fs::file_size(out / "labels.exr");
       t = thread_cpu_ms();

@@ -1,6 +1,7 @@
 // Data, training loop and checkpoints end to end on a tiny rendered split: the samples agree with
-// their labels, file and rendered labels give the same targets, the loader is deterministic, a
-// tiny overfit run lowers the loss by 90 %, and resume equals an uninterrupted run.
+// their labels and with their depth at the GT pose, file and rendered labels give the same targets,
+// the loader is deterministic, a tiny overfit run lowers the loss by 90 %, and resume equals an
+// uninterrupted run.
 #include <gtest/gtest.h>
 
 #include <array>
@@ -63,6 +64,36 @@ TEST(Dataset, SamplesAgreeWithTheirLabels) {
   const SampleOptions augmented = sample_options(aug);
   EXPECT_TRUE(
       torch::equal(dataset.sample(1, augmented, &r1).rgb, dataset.sample(1, augmented, &r2).rgb));
+}
+
+// The label crop and the depth crop are the same pixels: the target object coordinates moved by
+// the ground-truth pose land on the camera xyz map back-projected from the depth crop (mm).
+TEST(Dataset, TargetCoordinatesAtTheGtPoseMeetTheCameraXyzMap) {
+  TrainConfig c = test::tiny_config(test::fresh_dir());
+  c.data.max_instances = 0;
+  const Dataset dataset(c.data, c.object_table_options());
+  const SampleOptions options = sample_options(c);
+  for (size_t i = 0; i < dataset.size(); ++i) {
+    const Sample s = dataset.sample(i, options, nullptr);
+    const InstanceRef& ref = dataset.instance(i);
+    const Pose pose = dataset.frame(ref)->gt.at(ref.gt_index).cam_from_obj;
+    const ObjectEntry& object = dataset.objects().entries.at(s.obj_row);
+    const auto coord = s.coord.accessor<float, 3>(), xyz = s.xyz_out.accessor<float, 3>();
+    const auto mask = s.mask.accessor<float, 3>();
+    std::vector<double> errors;
+    for (int64_t y = 0; y < coord.size(1); ++y)
+      for (int64_t x = 0; x < coord.size(2); ++x) {
+        if (mask[0][y][x] < 0.5 || xyz[2][y][x] <= 0) continue;
+        Eigen::Vector3d obj;
+        for (int a = 0; a < 3; ++a)
+          obj[a] = coord[a][y][x] * object.scale_mm[a] + object.centre_mm[a];
+        const Eigen::Vector3d cam(xyz[0][y][x], xyz[1][y][x], xyz[2][y][x]);
+        errors.push_back((pose.apply(obj) - cam * c.xyz_scale_mm).norm());
+      }
+    ASSERT_GT(errors.size(), 10u) << "instance " << i;
+    std::nth_element(errors.begin(), errors.begin() + errors.size() / 2, errors.end());
+    EXPECT_LT(errors[errors.size() / 2], 2.0) << "instance " << i << ": median error (mm)";
+  }
 }
 
 TEST(Dataset, RenderedLabelsGiveTheSameTargetsAsLabelFiles) {

@@ -10,9 +10,11 @@
 #                                       mean training rotation) on the same test frames
 #   scripts/accuracy_lmo.sh ablations   the paper's ablations on the driller setting, each with
 #                                       the same budget (ABLATION_STEPS steps), then one table
+#   scripts/accuracy_lmo.sh ablation-table   only the table (e.g. after ABLATIONS=... lanes)
 # Everything is resumable: finished outputs are kept, a training run resumes from its checkpoint.
 # Environment: RDPN_BUILD_DIR (build), TRAIN_SCENES (40), THREADS (2), ABLATION_STEPS (600),
 # ABLATIONS (the list below), SET (extra --set overrides for driller/all, space separated).
+# Ablations are evaluated without VSD (the table has ADD(-S), AUC and median errors).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 BUILD_DIR="${RDPN_BUILD_DIR:-build}"
@@ -45,13 +47,44 @@ train_and_eval() {
   "$TRAIN" fit --config "$config" --out "$run" --set "train.threads=$THREADS" "$@" "${resume[@]}"
   echo "$name: training wall time $(( SECONDS - start )) s (this invocation)" | tee -a "$OUT/times.txt"
   "$TRAIN" eval --checkpoint "$run/checkpoint.pt" --dataset "$OUT" --split test_pbr \
-    --models "$MODELS" --out "$OUT/eval/$name" --threads "$THREADS" --quiet
+    --models "$MODELS" --out "$OUT/eval/$name" --threads "$THREADS" --quiet ${EVAL_EXTRA:-}
 }
 
 sets() {  # SET="a=b c=d" -> --set a=b --set c=d
   local out=()
   for kv in ${SET:-}; do out+=(--set "$kv"); done
   echo "${out[@]:-}"
+}
+
+# ablation_table STEPS: the table of every finished ablation run -> $OUT/eval/ablations.md
+ablation_table() {
+  {
+    echo "Driller (obj 8), $1 steps of 8 samples each, test_pbr (no VSD). 'residual' is the"
+    echo "default setting (residual coordinates, K_crop, both correspondences, 32 anchors); every"
+    echo "other row changes one switch of it. Loss terms: mean of the last ten logged steps."
+    echo
+    echo "| setting | ADD(-S) 0.02d | 0.05d | 0.1d | AUC ADD-S | median re (deg) | median te (mm) | training s | final loss terms |"
+    echo "|---|---|---|---|---|---|---|---|---|"
+    for name in ${ABLATIONS:-residual plain k_org 2d3d 3d3d anchors4 anchors16 anchors64}; do
+      python3 - "$OUT" "$name" <<'PY'
+import csv, json, re, sys
+out, name = sys.argv[1], sys.argv[2]
+rows = json.load(open("%s/eval/ablation_%s/metrics.json" % (out, name)))["rows"]
+r = [x for x in rows if x["name"] == "8"][0]
+f = lambda v, s=100: "-" if v is None else "%.1f" % (s * v)
+seconds = "-"
+for line in open("%s/times.txt" % out):
+  m = re.match(r"ablation_%s: training wall time (\d+) s" % re.escape(name), line)
+  if m: seconds = m.group(1)
+log = list(csv.DictReader(open("%s/runs/ablation_%s/log.csv" % (out, name))))
+last = log[-10:]  # mean of the last ten logged rows
+terms = [k for k in ("mask", "region", "coord", "rot", "centroid", "z") if k in log[0] and log[0][k] != ""]
+loss = " ".join("%s %.3f" % (k, sum(float(x[k]) for x in last) / len(last)) for k in terms)
+print("| %s | %s | %s | %s | %s | %s | %s | %s | %s |" % (name, f(r["add_s_0.02d"]), f(r["add_s_0.05d"]),
+    f(r["add_s_0.1d"]), f(r["auc_adds"]), f(r["median_re_deg"], 1), f(r["median_te_mm"], 1), seconds, loss))
+PY
+    done
+  } | tee "$OUT/eval/ablations.md"
 }
 
 case "${1:-}" in
@@ -63,6 +96,7 @@ case "${1:-}" in
       --models "$MODELS" --out "$OUT/eval/baseline" --quiet ;;
   ablations)
     steps="${ABLATION_STEPS:-600}"
+    EVAL_EXTRA=--no-vsd
     declare -A change=(
       [residual]="" [plain]="model.coordinates=plain" [k_org]="model.intrinsics=org"
       [2d3d]="model.correspondences=2d3d" [3d3d]="model.correspondences=3d3d"
@@ -73,18 +107,7 @@ case "${1:-}" in
       train_and_eval "ablation_$name" train/configs/lmo_driller.yaml --set "train.steps=$steps" \
         --set train.checkpoint_every=100 "${extra[@]}"
     done
-    {
-      echo "| setting | ADD(-S) 0.02d | 0.05d | 0.1d |"
-      echo "|---|---|---|---|"
-      for name in ${ABLATIONS:-residual plain k_org 2d3d 3d3d anchors4 anchors16 anchors64}; do
-        python3 - "$OUT/eval/ablation_$name/metrics.json" "$name" <<'PY'
-import json, sys
-rows = json.load(open(sys.argv[1]))["rows"]
-r = [x for x in rows if x["name"] == "8"][0]
-f = lambda v: "-" if v is None else "%.1f" % (100 * v)
-print("| %s | %s | %s | %s |" % (sys.argv[2], f(r["add_s_0.02d"]), f(r["add_s_0.05d"]), f(r["add_s_0.1d"])))
-PY
-      done
-    } | tee "$OUT/eval/ablations.md" ;;
-  *) sed -n '2,17p' "$0"; exit 2 ;;
+    ablation_table "$steps" ;;
+  ablation-table) ablation_table "${ABLATION_STEPS:-600}" ;;
+  *) sed -n '2,19p' "$0"; exit 2 ;;
 esac

@@ -1,7 +1,8 @@
 # Issue 7's all-objects run: one model for the 8 LM-O objects (1 5 6 8 9 10 11 12), `cpu`
 # preset, from scratch on scenes of scenes/lmo_pbr.yaml (scripts/accuracy_lmo.sh renders them
 # into out/lmo/train_pbr), tested on scenes/lmo_pbr_test.yaml (another seed, unseen textures).
-# Same per-step cost as lmo_driller.yaml; eight objects share the steps.
+# Same per-step cost as lmo_driller.yaml; eight objects share the steps. Measured so far: 800
+# steps with one thread beside another run (scripts/accuracy_lmo.sh all with THREADS=1).
 # The script logs the wall time.
 data:
   splits: [out/lmo/train_pbr]
@@ -11,9 +12,11 @@ data:
   cache_frames: 64
 model:
   preset: cpu
+  decoder_channels: 128   # the lighter decoder of lmo_driller.yaml (3.1 instead of 9.8 GFLOPs)
+  decoder_conv_pairs: 2
 optim:
   name: ranger
-  lr: 5.0e-4
+  lr: 1.0e-3
   warmup_steps: 100
   anneal_point: 0.72
 train:

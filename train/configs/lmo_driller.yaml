@@ -1,8 +1,8 @@
 # Issue 7's one-object accuracy run: the LM-O driller (obj 8) alone, `cpu` preset (input 128,
 # ResNet-18, K = 32), trained from scratch on scenes of scenes/lmo_pbr.yaml rendered by
 # scripts/accuracy_lmo.sh into out/lmo/train_pbr, tested on scenes/lmo_pbr_test.yaml
-# (another seed, unseen floor / wall textures). 2000 steps of 8 samples is about 55 minutes on two
-# idle cores (5 samples/s); the script's log says how long it really took.
+# (another seed, unseen floor / wall textures). 3200 steps of 8 samples: measured 8.0-8.5
+# samples/s on two otherwise idle cores (about 52 minutes); 5324 s wall when it shared the cores.
 data:
   splits: [out/lmo/train_pbr]
   models: ../shared/data/lmo/models
@@ -11,13 +11,18 @@ data:
   cache_frames: 64
 model:
   preset: cpu
+  # The cpu preset's decoder (256 channels, three pairs of 3x3 convs at 32 x 32) is 86 % of its
+  # 9.8 GFLOPs per sample; 128 channels and two pairs make the network 3.1 GFLOPs, so a fixed
+  # hour of two cores sees about three times the samples (the budget, not capacity, limits here).
+  decoder_channels: 128
+  decoder_conv_pairs: 2
 optim:
   name: ranger
-  lr: 5.0e-4
+  lr: 1.0e-3
   warmup_steps: 100
   anneal_point: 0.72
 train:
-  steps: 2000
+  steps: 3200
   batch_size: 8
   seed: 1
   threads: 2

@@ -11,6 +11,7 @@
 #include "render/atomic_file.h"
 #include "render/error.h"
 #include "render/json_io.h"
+#include "tests/render/error_of.h"
 #include "tests/render/test_paths.h"
 
 namespace rdpn {
@@ -21,17 +22,6 @@ using nlohmann::json;
 void write_text(const fs::path& file, const std::string& text) {
   std::ofstream out(file, std::ios::binary);
   out << text;
-}
-
-template <typename Body>
-std::string error_message(Body&& body) {
-  try {
-    body();
-  } catch (const Error& error) {
-    return error.what();
-  }
-  ADD_FAILURE() << "expected rdpn::Error";
-  return "";
 }
 
 bool contains(const std::string& text, const std::string& part) {
@@ -272,14 +262,14 @@ TEST(BopIoLmo, RewriteKeepsEveryValue) {
 TEST(BopIoErrors, MalformedJsonNamesTheFile) {
   const fs::path file = test::fresh_temp_dir() / "scene_gt.json";
   write_text(file, "{\"3\": [{\"obj_id\": 1,}]}");
-  const std::string message = error_message([&] { read_scene_gt(file); });
+  const std::string message = test::error_of([&] { read_scene_gt(file); });
   EXPECT_TRUE(contains(message, file.string())) << message;
   EXPECT_TRUE(contains(message, "valid JSON")) << message;
 }
 
 TEST(BopIoErrors, MissingFileNamesTheFile) {
   const fs::path file = test::fresh_temp_dir() / "scene_gt_info.json";
-  const std::string message = error_message([&] { read_scene_gt_info(file); });
+  const std::string message = test::error_of([&] { read_scene_gt_info(file); });
   EXPECT_TRUE(contains(message, file.string())) << message;
 }
 
@@ -287,7 +277,7 @@ TEST(BopIoErrors, MissingFieldNamesImageInstanceAndField) {
   const fs::path file = test::fresh_temp_dir() / "scene_gt.json";
   write_json(file, scene_gt_with_second_instance(
                        {{"cam_R_m2c", {1, 0, 0, 0, 1, 0, 0, 0, 1}}, {"cam_t_m2c", {0, 0, 1}}}));
-  EXPECT_EQ(error_message([&] { read_scene_gt(file); }),
+  EXPECT_EQ(test::error_of([&] { read_scene_gt(file); }),
             file.string() + ": im_id 3, instance 1: obj_id: expected an integer, found missing");
 }
 
@@ -296,7 +286,7 @@ TEST(BopIoErrors, WrongLengthRotation) {
   write_json(file, scene_gt_with_second_instance({{"cam_R_m2c", {1, 0, 0, 0, 1, 0, 0, 0}},
                                                   {"cam_t_m2c", {0, 0, 1}},
                                                   {"obj_id", 2}}));
-  EXPECT_EQ(error_message([&] { read_scene_gt(file); }),
+  EXPECT_EQ(test::error_of([&] { read_scene_gt(file); }),
             file.string() +
                 ": im_id 3, instance 1: cam_R_m2c: expected an array of 9 numbers, found 8 "
                 "elements");
@@ -309,7 +299,7 @@ TEST(BopIoErrors, NonRotationMatrices) {
              scene_gt_with_second_instance({{"cam_R_m2c", {1.01, 0, 0, 0, 1.01, 0, 0, 0, 1.01}},
                                             {"cam_t_m2c", {0, 0, 1}},
                                             {"obj_id", 2}}));
-  std::string message = error_message([&] { read_scene_gt(file); });
+  std::string message = test::error_of([&] { read_scene_gt(file); });
   EXPECT_TRUE(contains(message, file.string() + ": im_id 3, instance 1: cam_R_m2c: expected a "
                                                 "rotation matrix"))
       << message;
@@ -317,7 +307,7 @@ TEST(BopIoErrors, NonRotationMatrices) {
   write_json(file, scene_gt_with_second_instance({{"cam_R_m2c", {-1, 0, 0, 0, 1, 0, 0, 0, 1}},
                                                   {"cam_t_m2c", {0, 0, 1}},
                                                   {"obj_id", 2}}));
-  message = error_message([&] { read_scene_gt(file); });
+  message = test::error_of([&] { read_scene_gt(file); });
   EXPECT_TRUE(contains(message, "cam_R_m2c: expected a rotation matrix")) << message;
   EXPECT_TRUE(contains(message, "det = -1")) << message;
   // Within the tolerance (LM-O's own poses deviate by up to 2e-3): accepted exactly as read.
@@ -333,19 +323,19 @@ TEST(BopIoErrors, WrongTypesAndKeys) {
   write_json(file, scene_gt_with_second_instance({{"cam_R_m2c", {1, 0, 0, 0, 1, 0, 0, 0, 1}},
                                                   {"cam_t_m2c", {0, "z", 1}},
                                                   {"obj_id", 2}}));
-  EXPECT_TRUE(contains(error_message([&] { read_scene_gt(file); }),
+  EXPECT_TRUE(contains(test::error_of([&] { read_scene_gt(file); }),
                        ": im_id 3, instance 1: cam_t_m2c[1]: expected a number"));
   write_json(file, scene_gt_with_second_instance({{"cam_R_m2c", {1, 0, 0, 0, 1, 0, 0, 0, 1}},
                                                   {"cam_t_m2c", {0, 0, 1}},
                                                   {"obj_id", 2.5}}));
-  EXPECT_TRUE(contains(error_message([&] { read_scene_gt(file); }),
+  EXPECT_TRUE(contains(test::error_of([&] { read_scene_gt(file); }),
                        ": im_id 3, instance 1: obj_id: expected an integer, found 2.5"));
   write_text(file, "{\"three\": []}");
-  EXPECT_TRUE(contains(error_message([&] { read_scene_gt(file); }), "key \"three\""));
+  EXPECT_TRUE(contains(test::error_of([&] { read_scene_gt(file); }), "key \"three\""));
   write_text(file, "[1, 2]");
-  EXPECT_TRUE(contains(error_message([&] { read_scene_gt(file); }), file.string()));
+  EXPECT_TRUE(contains(test::error_of([&] { read_scene_gt(file); }), file.string()));
   write_text(file, "{\"3\": {\"obj_id\": 1}}");
-  EXPECT_TRUE(contains(error_message([&] { read_scene_gt(file); }),
+  EXPECT_TRUE(contains(test::error_of([&] { read_scene_gt(file); }),
                        file.string() + ": im_id 3: expected an array of instances"));
 }
 
@@ -354,23 +344,23 @@ TEST(BopIoErrors, SceneCameraFields) {
   const json cam_K = {572.4114, 0.0, 325.2611, 0.0, 573.57043, 242.04899, 0.0, 0.0, 1.0};
   write_json(file,
              json{{"0", {{"cam_K", cam_K}, {"depth_scale", 0.1}}}, {"4", {{"cam_K", cam_K}}}});
-  EXPECT_EQ(error_message([&] { read_scene_camera(file, 640, 480); }),
+  EXPECT_EQ(test::error_of([&] { read_scene_camera(file, 640, 480); }),
             file.string() + ": im_id 4: depth_scale: expected a number, found missing");
   write_json(file, json{{"4", {{"cam_K", {1, 2, 3}}, {"depth_scale", 0.1}}}});
-  EXPECT_EQ(error_message([&] { read_scene_camera(file, 640, 480); }),
+  EXPECT_EQ(test::error_of([&] { read_scene_camera(file, 640, 480); }),
             file.string() + ": im_id 4: cam_K: expected an array of 9 numbers, found 3 elements");
   write_json(
       file,
       json{{"4",
             {{"cam_K", cam_K}, {"depth_scale", 0.1}, {"cam_R_w2c", {1, 0, 0, 0, 1, 0, 0, 0, 1}}}}});
-  EXPECT_TRUE(contains(error_message([&] { read_scene_camera(file, 640, 480); }),
+  EXPECT_TRUE(contains(test::error_of([&] { read_scene_camera(file, 640, 480); }),
                        file.string() + ": im_id 4: cam_t_w2c"));
   write_json(file, json{{"4",
                          {{"cam_K", cam_K},
                           {"depth_scale", 0.1},
                           {"cam_R_w2c", {2, 0, 0, 0, 1, 0, 0, 0, 1}},
                           {"cam_t_w2c", {0, 0, 0}}}}});
-  EXPECT_TRUE(contains(error_message([&] { read_scene_camera(file, 640, 480); }),
+  EXPECT_TRUE(contains(test::error_of([&] { read_scene_camera(file, 640, 480); }),
                        file.string() + ": im_id 4: cam_R_w2c: expected a rotation matrix"));
 }
 
@@ -381,26 +371,26 @@ TEST(BopIoErrors, SceneGtInfoFields) {
   json bad = good;
   bad["bbox_visib"] = {1, 2, 3};
   write_json(file, json{{"8", {good, bad}}});
-  EXPECT_EQ(error_message([&] { read_scene_gt_info(file); }),
+  EXPECT_EQ(test::error_of([&] { read_scene_gt_info(file); }),
             file.string() +
                 ": im_id 8, instance 1: bbox_visib: expected an array of 4 integers (x, y, w, h), "
                 "found 3 elements");
   bad = good;
   bad.erase("px_count_valid");
   write_json(file, json{{"8", {bad}}});
-  EXPECT_EQ(error_message([&] { read_scene_gt_info(file); }),
+  EXPECT_EQ(test::error_of([&] { read_scene_gt_info(file); }),
             file.string() +
                 ": im_id 8, instance 0: px_count_valid: expected an integer, found "
                 "missing");
   bad = good;
   bad["visib_fract"] = 1.5;
   write_json(file, json{{"8", {bad}}});
-  EXPECT_TRUE(contains(error_message([&] { read_scene_gt_info(file); }),
+  EXPECT_TRUE(contains(test::error_of([&] { read_scene_gt_info(file); }),
                        "instance 0: visib_fract: expected a number in [0, 1]"));
   bad = good;
   bad["bbox_obj"] = {1, 2, 3.5, 4};
   write_json(file, json{{"8", {bad}}});
-  EXPECT_TRUE(contains(error_message([&] { read_scene_gt_info(file); }),
+  EXPECT_TRUE(contains(test::error_of([&] { read_scene_gt_info(file); }),
                        "instance 0: bbox_obj[2]: expected an integer"));
 }
 
@@ -410,7 +400,7 @@ TEST(BopIoErrors, CameraJsonFields) {
       file,
       json{
           {"cx", 1.0}, {"cy", 1.0}, {"fx", 500.0}, {"fy", 500.0}, {"width", 640}, {"height", 480}});
-  EXPECT_EQ(error_message([&] { read_camera_json(file); }),
+  EXPECT_EQ(test::error_of([&] { read_camera_json(file); }),
             file.string() + ": depth_scale: expected a number, found missing");
   write_json(file, json{{"cx", 1.0},
                         {"cy", 1.0},
@@ -419,7 +409,7 @@ TEST(BopIoErrors, CameraJsonFields) {
                         {"width", 640.5},
                         {"height", 480},
                         {"depth_scale", 1.0}});
-  EXPECT_TRUE(contains(error_message([&] { read_camera_json(file); }),
+  EXPECT_TRUE(contains(test::error_of([&] { read_camera_json(file); }),
                        file.string() + ": width: expected an integer"));
 }
 
@@ -429,7 +419,7 @@ TEST(BopIoErrors, UnwritableFolderLeavesNothing) {
   const fs::path file = dir / "regular_file" / "scene_gt.json";
   SceneGt gt;
   gt[0].push_back({1, Pose{}});
-  const std::string message = error_message([&] { write_scene_gt(file, gt); });
+  const std::string message = test::error_of([&] { write_scene_gt(file, gt); });
   EXPECT_TRUE(contains(message, file.string())) << message;
   EXPECT_FALSE(fs::exists(file));
   EXPECT_FALSE(fs::exists(temporary_path_for(file)));
@@ -475,7 +465,7 @@ TEST(BopIoPaths, ListSceneIds) {
   }
   write_text(split / "000003", "a file, not a scene folder");
   EXPECT_EQ(list_scene_ids(split), (std::vector<int>{0, 2, 10}));
-  const std::string message = error_message([&] { list_scene_ids(split / "absent"); });
+  const std::string message = test::error_of([&] { list_scene_ids(split / "absent"); });
   EXPECT_TRUE(contains(message, (split / "absent").string())) << message;
 }
 

@@ -10,22 +10,12 @@
 
 #include "render/atomic_file.h"
 #include "render/error.h"
+#include "tests/render/error_of.h"
 #include "tests/render/test_paths.h"
 
 namespace rdpn {
 namespace {
 namespace fs = std::filesystem;
-
-template <typename Body>
-std::string error_message(Body&& body) {
-  try {
-    body();
-  } catch (const Error& error) {
-    return error.what();
-  }
-  ADD_FAILURE() << "expected rdpn::Error";
-  return "";
-}
 
 bool contains(const std::string& text, const std::string& part) {
   return text.find(part) != std::string::npos;
@@ -60,7 +50,7 @@ TEST(ImageIoDepth, BopDefaultScaleSteps) {
 }
 
 TEST(ImageIoDepth, OutOfRangeDepthNamesWhereAndPixel) {
-  const std::string message = error_message([] {
+  const std::string message = test::error_of([] {
     depth_to_png16({0.0f, 6553.6f}, 2, 1, 0.1, "scene 3, im 7 depth");
   });
   EXPECT_TRUE(contains(message, "scene 3, im 7 depth")) << message;
@@ -95,11 +85,11 @@ TEST(ImageIoDepth, PngRoundTrip) {
 TEST(ImageIoDepth, ReadDepthRejectsWrongTypeAndSize) {
   const fs::path dir = test::fresh_temp_dir();
   write_image(dir / "mask.png", cv::Mat(4, 6, CV_8UC1, cv::Scalar(255)));
-  std::string message = error_message([&] { read_depth_mm(dir / "mask.png", 0.1, 6, 4); });
+  std::string message = test::error_of([&] { read_depth_mm(dir / "mask.png", 0.1, 6, 4); });
   EXPECT_TRUE(contains(message, (dir / "mask.png").string())) << message;
   EXPECT_TRUE(contains(message, "expected a single-channel uint16 depth image")) << message;
   write_image(dir / "depth.png", cv::Mat(4, 6, CV_16UC1, cv::Scalar(1000)));
-  message = error_message([&] { read_depth_mm(dir / "depth.png", 0.1, 640, 480); });
+  message = test::error_of([&] { read_depth_mm(dir / "depth.png", 0.1, 640, 480); });
   EXPECT_EQ(message, (dir / "depth.png").string() + ": size: expected 640 x 480, found 6 x 4");
   write_image(dir / "rgb16.png", cv::Mat(4, 6, CV_16UC3, cv::Scalar(1, 2, 3)));
   EXPECT_THROW(read_depth_mm(dir / "rgb16.png", 0.1, 6, 4), Error);
@@ -140,11 +130,11 @@ TEST(ImageIoFiles, IdenticalImagesGiveIdenticalBytes) {
 
 TEST(ImageIoErrors, ReadMissingOrUndecodable) {
   const fs::path dir = test::fresh_temp_dir();
-  std::string message = error_message([&] { read_image(dir / "absent.png"); });
+  std::string message = test::error_of([&] { read_image(dir / "absent.png"); });
   EXPECT_TRUE(contains(message, (dir / "absent.png").string())) << message;
   EXPECT_TRUE(contains(message, "no such file")) << message;
   write_bytes(dir / "garbage.png", "not a png at all");
-  message = error_message([&] { read_image(dir / "garbage.png"); });
+  message = test::error_of([&] { read_image(dir / "garbage.png"); });
   EXPECT_TRUE(contains(message, (dir / "garbage.png").string())) << message;
   EXPECT_TRUE(contains(message, "decode")) << message;
   write_bytes(dir / "empty.png", "");
@@ -156,7 +146,7 @@ TEST(ImageIoErrors, UnwritableFolderLeavesNothing) {
   write_bytes(dir / "regular_file", "not a folder");
   const fs::path file = dir / "regular_file" / "000000.png";
   const std::string message =
-      error_message([&] { write_image(file, cv::Mat(4, 4, CV_16UC1, cv::Scalar(7))); });
+      test::error_of([&] { write_image(file, cv::Mat(4, 4, CV_16UC1, cv::Scalar(7))); });
   EXPECT_TRUE(contains(message, file.string())) << message;
   EXPECT_FALSE(fs::exists(file));
   EXPECT_FALSE(fs::exists(temporary_path_for(file)));
@@ -166,9 +156,9 @@ TEST(ImageIoErrors, UnwritableFolderLeavesNothing) {
 TEST(ImageIoErrors, UnsupportedImagesAndFormats) {
   const fs::path dir = test::fresh_temp_dir();
   std::string message =
-      error_message([&] { write_image(dir / "x.unknownext", cv::Mat(4, 4, CV_8UC1)); });
+      test::error_of([&] { write_image(dir / "x.unknownext", cv::Mat(4, 4, CV_8UC1)); });
   EXPECT_TRUE(contains(message, (dir / "x.unknownext").string())) << message;
-  message = error_message([&] { write_image(dir / "d.jpg", cv::Mat(4, 4, CV_16UC1)); });
+  message = test::error_of([&] { write_image(dir / "d.jpg", cv::Mat(4, 4, CV_16UC1)); });
   EXPECT_TRUE(contains(message, "8-bit")) << message;
   EXPECT_THROW(write_image(dir / "f.png", cv::Mat(4, 4, CV_32FC1)), Error);
   EXPECT_THROW(write_image(dir / "e.png", cv::Mat()), Error);

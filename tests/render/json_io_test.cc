@@ -8,6 +8,7 @@
 
 #include "render/atomic_file.h"
 #include "render/error.h"
+#include "tests/render/error_of.h"
 #include "tests/render/test_paths.h"
 
 namespace rdpn {
@@ -20,29 +21,17 @@ void write_text(const fs::path& file, const std::string& text) {
   out << text;
 }
 
-/// Runs `body`, expects rdpn::Error, and returns its message.
-template <typename Body>
-std::string error_message(Body&& body) {
-  try {
-    body();
-  } catch (const Error& error) {
-    return error.what();
-  }
-  ADD_FAILURE() << "expected rdpn::Error";
-  return "";
-}
-
 TEST(JsonIoRead, MalformedJsonNamesTheFile) {
   const fs::path file = test::fresh_temp_dir() / "broken.json";
   write_text(file, "{\"3\": [1, 2,\n");
-  const std::string message = error_message([&] { read_json(file); });
+  const std::string message = test::error_of([&] { read_json(file); });
   EXPECT_NE(message.find(file.string()), std::string::npos) << message;
   EXPECT_NE(message.find("expected valid JSON"), std::string::npos) << message;
 }
 
 TEST(JsonIoRead, MissingFileNamesTheFile) {
   const fs::path file = test::fresh_temp_dir() / "absent.json";
-  const std::string message = error_message([&] { read_json(file); });
+  const std::string message = test::error_of([&] { read_json(file); });
   EXPECT_NE(message.find(file.string()), std::string::npos) << message;
   EXPECT_NE(message.find("no such file"), std::string::npos) << message;
 }
@@ -84,14 +73,14 @@ TEST(JsonIoFormat, WriteReadRoundTripIsExact) {
 
 TEST(JsonIoFields, ReadNumberArrayErrors) {
   double out[9];
-  const std::string short_message = error_message([&] {
+  const std::string short_message = test::error_of([&] {
     read_number_array(json::array({1, 2, 3, 4, 5, 6, 7, 8}), 9, out, "f.json: cam_R_m2c");
   });
   EXPECT_EQ(short_message, "f.json: cam_R_m2c: expected an array of 9 numbers, found 8 elements");
   const std::string type_message =
-      error_message([&] { read_number_array(json("text"), 3, out, "f.json: cam_t_m2c"); });
+      test::error_of([&] { read_number_array(json("text"), 3, out, "f.json: cam_t_m2c"); });
   EXPECT_EQ(type_message, "f.json: cam_t_m2c: expected an array of 3 numbers, found string");
-  const std::string element_message = error_message([&] {
+  const std::string element_message = test::error_of([&] {
     read_number_array(json::array({1, "x", 3}), 3, out, "f.json: t");
   });
   EXPECT_NE(element_message.find("f.json: t[1]"), std::string::npos) << element_message;
@@ -105,16 +94,16 @@ TEST(JsonIoFields, ReadNumberArrayErrors) {
 
 TEST(JsonIoFields, RequireReadIntAndKeys) {
   const json object = {{"obj_id", 1.5}};
-  EXPECT_EQ(error_message([&] { require(object, "cam_K", "f.json", "an array of 9 numbers"); }),
+  EXPECT_EQ(test::error_of([&] { require(object, "cam_K", "f.json", "an array of 9 numbers"); }),
             "f.json: cam_K: expected an array of 9 numbers, found missing");
-  EXPECT_NE(error_message([&] {
+  EXPECT_NE(test::error_of([&] {
               read_int(object["obj_id"], "f.json: obj_id");
             }).find("f.json: obj_id: expected an integer, found 1.5"),
             std::string::npos);
   EXPECT_EQ(read_int(json(7), "x"), 7);
   EXPECT_EQ(read_number(json(7), "x"), 7.0);
   EXPECT_EQ(parse_int_key("12", "f.json"), 12);
-  EXPECT_NE(error_message([&] { parse_int_key("12a", "f.json"); }).find("f.json"),
+  EXPECT_NE(test::error_of([&] { parse_int_key("12a", "f.json"); }).find("f.json"),
             std::string::npos);
   EXPECT_THROW(parse_int_key("", "f.json"), Error);
   EXPECT_THROW(parse_int_key("-1", "f.json"), Error);

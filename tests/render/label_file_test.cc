@@ -13,6 +13,7 @@
 
 #include "render/atomic_file.h"
 #include "render/error.h"
+#include "tests/render/error_of.h"
 #include "tests/render/test_paths.h"
 
 // The OpenEXR headers need their own include folders (the OpenEXR::OpenEXR target's); when the
@@ -28,17 +29,6 @@
 namespace rdpn {
 namespace {
 namespace fs = std::filesystem;
-
-template <typename Body>
-std::string error_message(Body&& body) {
-  try {
-    body();
-  } catch (const Error& error) {
-    return error.what();
-  }
-  ADD_FAILURE() << "expected rdpn::Error";
-  return "";
-}
 
 bool contains(const std::string& text, const std::string& part) {
   return text.find(part) != std::string::npos;
@@ -257,7 +247,7 @@ TEST(LabelFileFormat, IdenticalInputGivesIdenticalBytes) {
 
 TEST(LabelFileErrors, MissingFile) {
   const fs::path file = test::fresh_temp_dir() / "absent.exr";
-  const std::string message = error_message([&] { read_label_exr(file); });
+  const std::string message = test::error_of([&] { read_label_exr(file); });
   EXPECT_TRUE(contains(message, file.string())) << message;
   EXPECT_TRUE(contains(message, "no such file")) << message;
 }
@@ -265,7 +255,7 @@ TEST(LabelFileErrors, MissingFile) {
 TEST(LabelFileErrors, NotAnExrFile) {
   const fs::path file = test::fresh_temp_dir() / "text.exr";
   write_bytes(file, "this is not an OpenEXR image\n");
-  const std::string message = error_message([&] { read_label_exr(file); });
+  const std::string message = test::error_of([&] { read_label_exr(file); });
   EXPECT_TRUE(contains(message, file.string())) << message;
   EXPECT_TRUE(contains(message, "OpenEXR")) << message;
 }
@@ -275,7 +265,7 @@ TEST(LabelFileErrors, TruncatedFile) {
   write_label_exr(file, sample_labels(64, 48, 10));
   const std::string bytes = read_file(file);
   write_bytes(file, bytes.substr(0, bytes.size() / 2));
-  const std::string message = error_message([&] { read_label_exr(file); });
+  const std::string message = test::error_of([&] { read_label_exr(file); });
   EXPECT_TRUE(contains(message, file.string())) << message;
 }
 
@@ -298,12 +288,12 @@ TEST(LabelFileErrors, WrongChannelType) {
   // "depth" stored as HALF (pixel type 1) instead of FLOAT.
   const fs::path file =
       edited_label_file("depth", [](std::string& bytes, size_t at) { bytes[at + 6] = 1; });
-  EXPECT_EQ(error_message([&] { read_label_exr(file); }),
+  EXPECT_EQ(test::error_of([&] { read_label_exr(file); }),
             file.string() + ": channel \"depth\": expected pixel type FLOAT, found HALF");
   // "region" stored as FLOAT instead of UINT.
   const fs::path file2 =
       edited_label_file("region", [](std::string& bytes, size_t at) { bytes[at + 7] = 2; });
-  EXPECT_EQ(error_message([&] { read_label_exr(file2); }),
+  EXPECT_EQ(test::error_of([&] { read_label_exr(file2); }),
             file2.string() + ": channel \"region\": expected pixel type UINT, found FLOAT");
 }
 
@@ -311,14 +301,14 @@ TEST(LabelFileErrors, MissingChannel) {
   // "obj.Y" renamed to "obj.W".
   const fs::path file =
       edited_label_file("obj.Y", [](std::string& bytes, size_t at) { bytes[at + 4] = 'W'; });
-  EXPECT_EQ(error_message([&] { read_label_exr(file); }),
+  EXPECT_EQ(test::error_of([&] { read_label_exr(file); }),
             file.string() + ": channel \"obj.Y\": expected a FLOAT channel, found missing");
 }
 
 TEST(LabelFileErrors, WrongSize) {
   const fs::path file = test::fresh_temp_dir() / "000004.exr";
   write_label_exr(file, sample_labels(16, 12, 12));
-  EXPECT_EQ(error_message([&] { read_label_exr(file, 640, 480); }),
+  EXPECT_EQ(test::error_of([&] { read_label_exr(file, 640, 480); }),
             file.string() + ": size: expected 640 x 480, found 16 x 12");
 }
 
@@ -326,14 +316,15 @@ TEST(LabelFileErrors, UnwritableFolderLeavesNothing) {
   const fs::path dir = test::fresh_temp_dir();
   write_bytes(dir / "regular_file", "not a folder");
   const fs::path file = dir / "regular_file" / "000000.exr";
-  const std::string message = error_message([&] { write_label_exr(file, sample_labels(8, 8, 1)); });
+  const std::string message =
+      test::error_of([&] { write_label_exr(file, sample_labels(8, 8, 1)); });
   EXPECT_TRUE(contains(message, file.string())) << message;
   EXPECT_FALSE(fs::exists(file));
   EXPECT_FALSE(fs::exists(temporary_path_for(file)));
 
   // A missing folder: same error, nothing created.
   const fs::path missing = dir / "no_such_folder" / "000000.exr";
-  EXPECT_TRUE(contains(error_message([&] { write_label_exr(missing, sample_labels(8, 8, 1)); }),
+  EXPECT_TRUE(contains(test::error_of([&] { write_label_exr(missing, sample_labels(8, 8, 1)); }),
                        missing.string()));
   EXPECT_FALSE(fs::exists(dir / "no_such_folder"));
   EXPECT_EQ(std::distance(fs::directory_iterator(dir), fs::directory_iterator()), 1);

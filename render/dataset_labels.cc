@@ -8,7 +8,6 @@
 #include <cstdio>
 #include <exception>
 #include <memory>
-#include <mutex>
 #include <set>
 #include <system_error>
 
@@ -16,6 +15,7 @@
 #include "render/error.h"
 #include "render/image_io.h"
 #include "render/label_file.h"
+#include "render/object_pool.h"
 #include "render/progress.h"
 
 namespace rdpn {
@@ -69,28 +69,6 @@ void remove_stale_temporaries(const fs::path& dir) {
   }
   for (const fs::path& file : stale) fs::remove(file, error);
 }
-
-/// Objects handed out for reuse: take() gives a free one (or a new one), give() returns it.
-/// Thread-safe.
-template <typename T>
-class Pool {
- public:
-  std::unique_ptr<T> take() {
-    std::lock_guard<std::mutex> lock(mutex_);
-    if (free_.empty()) return std::make_unique<T>();
-    std::unique_ptr<T> object = std::move(free_.back());
-    free_.pop_back();
-    return object;
-  }
-  void give(std::unique_ptr<T> object) {
-    std::lock_guard<std::mutex> lock(mutex_);
-    free_.push_back(std::move(object));
-  }
-
- private:
-  std::mutex mutex_;
-  std::vector<std::unique_ptr<T>> free_;
-};
 
 /// The working memory of one image of a run.
 struct ImageBuffers {
@@ -573,7 +551,7 @@ LabelsRunSummary DatasetLabeler::run(Progress* progress) {
   // Per-image working memory, handed from finished images to later ones: allocating it afresh
   // for every image costs about as much as rendering it. Images take a set each (TBB may run
   // another image on a thread that waits inside one), so nothing is shared.
-  Pool<ImageBuffers> buffers;
+  ObjectPool<ImageBuffers> buffers;
   tbb::parallel_for(size_t{0}, jobs.size(), [&](size_t j) {
     const Job& job = jobs[j];
     Scene& scene = *job.scene;

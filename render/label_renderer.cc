@@ -7,10 +7,10 @@
 #include <climits>
 #include <cmath>
 #include <cstring>
-#include <mutex>
 
 #include "render/error.h"
 #include "render/image_io.h"
+#include "render/object_pool.h"
 
 namespace rdpn {
 
@@ -22,31 +22,7 @@ struct LabelRenderer::Scratch {
 };
 
 /// Scratch buffers of finished render_into calls, handed out again (thread-safe).
-class LabelRenderer::ScratchPool {
- public:
-  std::unique_ptr<Scratch> take() {
-    std::lock_guard<std::mutex> lock(mutex_);
-    if (free_.empty()) return std::make_unique<Scratch>();
-    std::unique_ptr<Scratch> scratch = std::move(free_.back());
-    free_.pop_back();
-    return scratch;
-  }
-  void give(std::unique_ptr<Scratch> scratch) {
-    // Boxes on the enlarged canvas can be 9 images large: such buffers are not kept.
-    constexpr size_t kKeep = size_t{1} << 20;
-    if (scratch->state.capacity() > kKeep) {
-      std::vector<uint8_t>().swap(scratch->hit);
-      std::vector<uint8_t>().swap(scratch->state);
-      std::vector<uint8_t>().swap(scratch->wanted);
-    }
-    std::lock_guard<std::mutex> lock(mutex_);
-    free_.push_back(std::move(scratch));
-  }
-
- private:
-  std::mutex mutex_;
-  std::vector<std::unique_ptr<Scratch>> free_;
-};
+class LabelRenderer::ScratchPool : public ObjectPool<Scratch> {};
 
 namespace {
 
@@ -442,6 +418,13 @@ void LabelRenderer::render_into(const Intrinsics& camera, const std::vector<GtIn
       amodal_silhouette(alone, camera, frame.hits, static_cast<int>(i), rect, options.trace_mode,
                         scratch->state, scratch->wanted, scratch->hit, frame.amodal[i]);
     }
+  }
+  // Boxes on the enlarged canvas can be 9 images large: such buffers are not kept.
+  constexpr size_t kKeep = size_t{1} << 20;
+  if (scratch->state.capacity() > kKeep) {
+    std::vector<uint8_t>().swap(scratch->hit);
+    std::vector<uint8_t>().swap(scratch->state);
+    std::vector<uint8_t>().swap(scratch->wanted);
   }
   scratch_->give(std::move(scratch));
 }

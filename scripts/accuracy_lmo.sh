@@ -72,10 +72,9 @@ out, name = sys.argv[1], sys.argv[2]
 rows = json.load(open("%s/eval/ablation_%s/metrics.json" % (out, name)))["rows"]
 r = [x for x in rows if x["name"] == "8"][0]
 f = lambda v, s=100: "-" if v is None else "%.1f" % (s * v)
-seconds = "-"
-for line in open("%s/times.txt" % out):
-  m = re.match(r"ablation_%s: training wall time (\d+) s" % re.escape(name), line)
-  if m: seconds = m.group(1)
+times = [int(m.group(1)) for m in (re.match(r"ablation_%s: training wall time (\d+) s" % re.escape(name), line)
+                                    for line in open("%s/times.txt" % out)) if m]
+seconds = str(sum(times)) if times else "-"  # every invocation of a resumed run
 log = list(csv.DictReader(open("%s/runs/ablation_%s/log.csv" % (out, name))))
 last = log[-10:]  # mean of the last ten logged rows
 terms = [k for k in ("mask", "region", "coord", "rot", "centroid", "z") if k in log[0] and log[0][k] != ""]

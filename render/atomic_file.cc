@@ -1,5 +1,6 @@
 #include "render/atomic_file.h"
 
+#include <fcntl.h>
 #include <unistd.h>
 
 #include <cerrno>
@@ -32,12 +33,25 @@ void write_atomic_with(const fs::path& target, const std::function<void(const fs
 }
 
 void write_file_atomic(const fs::path& target, std::string_view bytes) {
+  // POSIX calls rather than a std::ofstream: no stream buffer, one write for the bytes (most
+  // files of a dataset are a few KB, where the stream's setup is a good part of the cost).
   write_atomic_with(target, [&](const fs::path& temporary) {
-    std::ofstream out(temporary, std::ios::binary | std::ios::trunc);
-    if (!out) throw_input_error(target.string(), "", "a writable file", std::strerror(errno));
-    out.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
-    out.close();
-    if (!out) throw_input_error(target.string(), "", "all bytes written", "a write error");
+    const int fd = ::open(temporary.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0666);
+    if (fd < 0) throw_input_error(target.string(), "", "a writable file", std::strerror(errno));
+    size_t done = 0;
+    while (done < bytes.size()) {
+      const ssize_t written = ::write(fd, bytes.data() + done, bytes.size() - done);
+      if (written < 0 && errno == EINTR) continue;
+      if (written <= 0) {
+        const std::string reason = written < 0 ? std::strerror(errno) : "a write error";
+        ::close(fd);
+        throw_input_error(target.string(), "", "all bytes written", reason);
+      }
+      done += static_cast<size_t>(written);
+    }
+    if (::close(fd) != 0) {
+      throw_input_error(target.string(), "", "all bytes written", std::strerror(errno));
+    }
   });
 }
 

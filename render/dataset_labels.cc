@@ -73,9 +73,51 @@ void remove_stale_temporaries(const fs::path& dir) {
 /// The working memory of one image of a run.
 struct ImageBuffers {
   RenderedFrame frame;
-  std::vector<cv::Mat> visible;  // mask_visib
-  std::vector<float> measured;   // the depth PNG, mm (empty without one)
+  std::vector<cv::Mat> visible;       // mask_visib
+  std::vector<cv::Rect> visible_box;  // per visible mask: where it may be non-zero
+  std::vector<float> measured;        // the depth PNG, mm (empty without one)
 };
+
+cv::Rect to_cv_rect(const PixelRect& rect) {
+  return rect.empty() ? cv::Rect() : cv::Rect(rect.u0, rect.v0, rect.width(), rect.height());
+}
+
+/// Makes `masks` `count` zero CV_8U images of rows x cols: pixels held by one cv::Mat alone and
+/// of that size are reused, and then only their `boxes` (where they may be non-zero; one per
+/// mask, or none: anywhere) are cleared.
+void clear_masks(std::vector<cv::Mat>& masks, const std::vector<cv::Rect>& boxes, size_t count,
+                 int rows, int cols) {
+  masks.resize(count);
+  for (size_t i = 0; i < count; ++i) {
+    cv::Mat& mask = masks[i];
+    const bool reusable = mask.rows == rows && mask.cols == cols && mask.type() == CV_8U &&
+                          mask.isContinuous() && mask.u != nullptr && mask.u->refcount == 1;
+    if (!reusable || i >= boxes.size()) {
+      zero_image(mask, rows, cols, CV_8U);
+      continue;
+    }
+    const cv::Rect box = boxes[i] & cv::Rect(0, 0, cols, rows);
+    if (!box.empty()) mask(box).setTo(0);
+  }
+}
+
+/// partition_masks into `masks`: instance_count zero images of the labels' size; only the
+/// pixels inside `extent` (when known) are read.
+void partition_into_zeros(const LabelImage& labels, const LabelExtent& extent, int instance_count,
+                          std::vector<cv::Mat>& masks) {
+  const int width = labels.width;
+  for (int v = 0; v < labels.height; ++v) {
+    const int begin = extent.known() ? extent.begin[v] : 0;
+    const int end = extent.known() ? extent.end[v] : width;
+    const size_t row = static_cast<size_t>(v) * width;
+    for (int u = begin; u < end; ++u) {
+      const uint32_t id = labels.instance[row + u];
+      if (id == 0) continue;
+      RDPN_CHECK(static_cast<int>(id) <= instance_count) << "instance id " << id;
+      masks[id - 1].data[row + u] = 255;
+    }
+  }
+}
 
 void write_marker(const fs::path& file) {
   write_file_atomic(file,
@@ -155,15 +197,9 @@ std::vector<cv::Mat> partition_masks(const LabelImage& labels, int instance_coun
 }
 
 void partition_masks(const LabelImage& labels, int instance_count, std::vector<cv::Mat>& masks) {
-  masks.resize(static_cast<size_t>(std::max(instance_count, 0)));
-  for (cv::Mat& mask : masks) zero_image(mask, labels.height, labels.width, CV_8U);
-  const size_t n = labels.pixel_count();
-  for (size_t index = 0; index < n; ++index) {
-    const uint32_t id = labels.instance[index];
-    if (id == 0) continue;
-    RDPN_CHECK(static_cast<int>(id) <= instance_count) << "instance id " << id;
-    masks[id - 1].data[index] = 255;
-  }
+  clear_masks(masks, {}, static_cast<size_t>(std::max(instance_count, 0)), labels.height,
+              labels.width);
+  partition_into_zeros(labels, LabelExtent{}, instance_count, masks);
 }
 
 std::vector<cv::Mat> bop19_visible_masks(const LabelRenderer& renderer, const Intrinsics& camera,
@@ -258,15 +294,20 @@ std::vector<GtInfo> frame_gt_info(const RenderedFrame& frame, const std::vector<
       const uint8_t* inside = amodal.mask.ptr<uint8_t>(v);
       const uint8_t* seen = visible[i].ptr<uint8_t>(v);
       const float* depth = valid_depth_mm.data() + static_cast<size_t>(v) * width;
-      for (int u = rect.u0; u < rect.u1; ++u) {
-        if (inside[u] && depth[u] > 0) ++valid;
-        if (!seen[u]) continue;
-        ++visib;
-        u_min = std::min(u_min, u);
-        u_max = std::max(u_max, u);
-        v_min = std::min(v_min, v);
-        v_max = std::max(v_max, v);
+      int row_visib = 0;
+      for (int u = rect.u0; u < rect.u1; ++u) {  // branch-free: vectorised
+        valid += (inside[u] != 0) & (depth[u] > 0);
+        row_visib += seen[u] != 0;
       }
+      if (row_visib == 0) continue;
+      visib += row_visib;
+      int first = rect.u0, last = rect.u1 - 1;
+      while (!seen[first]) ++first;
+      while (!seen[last]) --last;
+      u_min = std::min(u_min, first);
+      u_max = std::max(u_max, last);
+      v_min = std::min(v_min, v);
+      v_max = std::max(v_max, v);
     }
     // Visible pixels lie inside the silhouette, so the box above saw all of them.
     RDPN_CHECK(visib == cv::countNonZero(visible[i])) << "visible pixels outside the silhouette";
@@ -576,19 +617,29 @@ LabelsRunSummary DatasetLabeler::run(Progress* progress) {
                    !depth_is_rendered(measured, frame.labels.depth_mm, camera.depth_scale));
     }
     std::vector<cv::Mat>& visible = owned->visible;
+    std::vector<cv::Rect>& visible_box = owned->visible_box;
     if (use_bop19) {
       bop19_visible_masks(renderer, camera.intrinsics, instances, frame, measured,
                           options_.visib_delta_mm, visible);
     } else {
-      partition_masks(frame.labels, count, visible);
+      clear_masks(visible, visible_box, static_cast<size_t>(count), frame.labels.height,
+                  frame.labels.width);
+      partition_into_zeros(frame.labels, frame.extent, count, visible);
+    }
+    // Both masks of an instance are 0 outside its silhouette's box in the image.
+    visible_box.resize(static_cast<size_t>(count));
+    for (int i = 0; i < count; ++i) {
+      visible_box[i] =
+          to_cv_rect(in_image_box(frame.amodal[i], frame.labels.width, frame.labels.height));
     }
     scene.infos[job.slot] =
         frame_gt_info(frame, visible, measured.empty() ? frame.labels.depth_mm : measured);
 
     if (job.write) {
       tbb::parallel_for(0, count, [&](int gt_id) {
-        write_image(scene.paths.mask(im_id, gt_id), frame.amodal[gt_id].mask);
-        write_image(scene.paths.mask_visib(im_id, gt_id), visible[gt_id]);
+        write_mask_png(scene.paths.mask(im_id, gt_id), frame.amodal[gt_id].mask,
+                       visible_box[gt_id]);
+        write_mask_png(scene.paths.mask_visib(im_id, gt_id), visible[gt_id], visible_box[gt_id]);
       });
       // Last: the image is complete.
       write_label_exr(scene.paths.labels(im_id), frame.labels, frame.extent);

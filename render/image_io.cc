@@ -94,6 +94,21 @@ class RunDeflater {
     return true;
   }
 
+  /// The same as feed() of n zero bytes, without reading them.
+  bool feed_zeros(size_t n, size_t max_runs) {
+    if (n == 0) return true;
+    if (have_previous_ && previous_ == 0) {
+      pending_ += n;
+      return true;
+    }
+    flush_run();
+    literal(0);
+    previous_ = 0;
+    have_previous_ = true;
+    pending_ += n - 1;
+    return ++literals_ <= max_runs;
+  }
+
   /// Ends the block and appends the zlib checksum of everything fed.
   void finish() {
     flush_run();
@@ -193,18 +208,26 @@ void append_chunk(std::string& out, const char* type, const std::string& data) {
   append_be32(out, crc);
 }
 
-/// PNG of an 8-bit single-channel image made of runs; false (nothing usable in `png`) when the
-/// image has more runs than pixels / 16 (then OpenCV's encoder does better).
-bool encode_run_png(const cv::Mat& image, std::string& png) {
+/// PNG of an 8-bit single-channel image made of runs, which is 0 outside `box` (inside the
+/// image; only the pixels in it are read); false (nothing usable in `png`) when the image has
+/// more runs than pixels / 16 (then OpenCV's encoder does better).
+bool encode_run_png(const cv::Mat& image, const cv::Rect& box, std::string& png) {
   const size_t max_runs = static_cast<size_t>(image.cols) * image.rows / 16 + 64;
   std::string stream;
   stream.push_back(static_cast<char>(0x78));  // zlib: deflate, 32 KiB window
   stream.push_back(static_cast<char>(0x01));  // (0x7801 % 31 == 0), no dictionary
   RunDeflater deflater(stream);
-  const uint8_t filter = 0;
+  const size_t cols = static_cast<size_t>(image.cols);
+  const size_t u0 = static_cast<size_t>(box.x), u1 = static_cast<size_t>(box.x + box.width);
   for (int v = 0; v < image.rows; ++v) {
-    if (!deflater.feed(&filter, 1, max_runs) ||
-        !deflater.feed(image.ptr<uint8_t>(v), static_cast<size_t>(image.cols), max_runs)) {
+    // Filter type 0, then the row.
+    if (box.empty() || v < box.y || v >= box.y + box.height) {
+      if (!deflater.feed_zeros(1 + cols, max_runs)) return false;
+      continue;
+    }
+    if (!deflater.feed_zeros(1 + u0, max_runs) ||
+        !deflater.feed(image.ptr<uint8_t>(v) + u0, u1 - u0, max_runs) ||
+        !deflater.feed_zeros(cols - u1, max_runs)) {
       return false;
     }
   }
@@ -277,7 +300,7 @@ void write_image(const fs::path& file, const cv::Mat& image) {
   }
   if (ext == ".png" && image.type() == CV_8UC1) {
     std::string png;
-    if (encode_run_png(image, png)) {
+    if (encode_run_png(image, cv::Rect(0, 0, image.cols, image.rows), png)) {
       write_file_atomic(file, png);
       return;
     }
@@ -294,6 +317,17 @@ void write_image(const fs::path& file, const cv::Mat& image) {
   }
   write_file_atomic(file,
                     std::string_view(reinterpret_cast<const char*>(bytes.data()), bytes.size()));
+}
+
+void write_mask_png(const fs::path& file, const cv::Mat& mask, const cv::Rect& box) {
+  if (mask.type() == CV_8UC1 && file.extension() == ".png") {
+    std::string png;
+    if (encode_run_png(mask, box & cv::Rect(0, 0, mask.cols, mask.rows), png)) {
+      write_file_atomic(file, png);
+      return;
+    }
+  }
+  write_image(file, mask);
 }
 
 cv::Mat read_image(const fs::path& file) {

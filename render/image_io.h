@@ -22,6 +22,11 @@ void zero_image(cv::Mat& image, int rows, int cols, int type);
 /// Writes any 8-bit or 16-bit image as PNG (or JPG by extension), atomically.
 void write_image(const std::filesystem::path& file, const cv::Mat& image);
 
+/// write_image of a mask (8-bit, one channel, PNG) that is 0 outside `box` (the caller's
+/// promise; `box` is clipped to the image): the same bytes, but the pixels outside `box` are not
+/// read. Other images and file types are written by write_image.
+void write_mask_png(const std::filesystem::path& file, const cv::Mat& mask, const cv::Rect& box);
+
 /// Reads an image unchanged (IMREAD_UNCHANGED); throws rdpn::Error naming the file if missing
 /// or undecodable.
 cv::Mat read_image(const std::filesystem::path& file);

@@ -155,11 +155,24 @@ class ByteWriter {
 
 /// OpenEXR's ZIP preprocessing of a chunk's pixel bytes p[0, n), fed in pieces of even length:
 /// s = the bytes of p at even offsets, then those at odd offsets; out[0] = s[0] and
-/// out[k] = s[k] - s[k - 1] + 128 (mod 256). Both steps in one pass over p.
+/// out[k] = s[k] - s[k - 1] + 128 (mod 256). Both steps in one pass over p. The result is given
+/// as pieces for run_zlib_compress_pieces (run_deflate.h): the bytes that depend on the input are
+/// written to two buffers (the even half's and the odd half's), the 128s that zeros after zeros
+/// give are pieces of `fill` 128 that take no memory.
 class ZipPredictor {
  public:
-  /// `out` receives n bytes, n being the total length of the pieces (even).
-  ZipPredictor(uint8_t* out, size_t n) : even_(out), odd_(out + n / 2), odd_begin_(out + n / 2) {}
+  /// `even` and `odd` receive at most n / 2 bytes each, n being the total length of the pieces
+  /// (even); `even_pieces` and `odd_pieces` are emptied and describe the two halves.
+  ZipPredictor(uint8_t* even, uint8_t* odd, std::vector<BytePiece>& even_pieces,
+               std::vector<BytePiece>& odd_pieces)
+      : even_(even),
+        odd_(odd),
+        odd_begin_(odd),
+        even_pieces_(even_pieces),
+        odd_pieces_(odd_pieces) {
+    even_pieces_.clear();
+    odd_pieces_.clear();
+  }
 
   void feed(const uint8_t* piece, size_t bytes) {
     if (bytes == 0) return;
@@ -167,6 +180,8 @@ class ZipPredictor {
       first_odd_ = piece[1];
       first_ = false;
     }
+    uint8_t* const even_begin = even_;
+    uint8_t* const odd_begin = odd_;
     size_t k = 0;
 #if defined(__SSE2__)
     if (bytes >= 32) {
@@ -194,9 +209,12 @@ class ZipPredictor {
       previous_even_ = piece[k];
       previous_odd_ = piece[k + 1];
     }
+    add_bytes(even_pieces_, even_begin, bytes / 2);
+    add_bytes(odd_pieces_, odd_begin, bytes / 2);
   }
 
-  /// The same as feed() of `bytes` zero bytes, without reading them.
+  /// The same as feed() of `bytes` zero bytes, without reading them: in each half one byte
+  /// (128 - the byte before), then bytes / 2 - 1 of 128.
   void feed_zeros(size_t bytes) {
     if (bytes == 0) return;
     if (first_) {
@@ -204,20 +222,38 @@ class ZipPredictor {
       first_ = false;
     }
     const size_t half = bytes / 2;
-    for (uint8_t* out : {even_, odd_}) std::memset(out, 128, half);
     *even_ = static_cast<uint8_t>(128 - previous_even_);
     *odd_ = static_cast<uint8_t>(128 - previous_odd_);
-    even_ += half;
-    odd_ += half;
+    add_bytes(even_pieces_, even_++, 1);
+    add_bytes(odd_pieces_, odd_++, 1);
+    add_run(even_pieces_, half - 1);
+    add_run(odd_pieces_, half - 1);
     previous_even_ = previous_odd_ = 0;
   }
 
-  /// Completes the first odd byte, whose predecessor is the last even one.
+  /// Completes the first odd byte, whose predecessor is the last even one (the first odd byte is
+  /// always the first byte of `odd`).
   void finish() {
     if (!first_) *odd_begin_ = static_cast<uint8_t>(first_odd_ - previous_even_ + 128);
   }
 
  private:
+  static void add_bytes(std::vector<BytePiece>& pieces, const uint8_t* at, size_t size) {
+    if (size == 0) return;
+    if (!pieces.empty() && pieces.back().data && pieces.back().data + pieces.back().size == at) {
+      pieces.back().size += size;
+    } else {
+      pieces.push_back({at, size, 0});
+    }
+  }
+  static void add_run(std::vector<BytePiece>& pieces, size_t size) {
+    if (size == 0) return;
+    if (!pieces.empty() && !pieces.back().data) {
+      pieces.back().size += size;
+    } else {
+      pieces.push_back({nullptr, size, 128});
+    }
+  }
 #if defined(__SSE2__)
   /// out[j] = bytes[j] - (j ? bytes[j - 1] : before[15]) + 128; then before = bytes.
   static void store_differences(__m128i bytes, __m128i& before, uint8_t* out) {
@@ -232,6 +268,8 @@ class ZipPredictor {
   uint8_t* even_;
   uint8_t* odd_;
   uint8_t* odd_begin_;
+  std::vector<BytePiece>& even_pieces_;
+  std::vector<BytePiece>& odd_pieces_;
   // 128 before the first byte makes out[0] = s[0]; the first odd byte is completed by finish().
   uint8_t previous_even_ = 128, previous_odd_ = 128, first_odd_ = 0;
   bool first_ = true;
@@ -294,10 +332,12 @@ void encode_zip_chunk(const std::array<const char*, kChannels.size()>& bases,
     out = zero_chunk_stream(n);
     return;
   }
-  thread_local std::vector<uint8_t> predicted, stream;
-  predicted.resize(n);
+  thread_local std::vector<uint8_t> even, odd, stream;
+  thread_local std::vector<BytePiece> pieces, odd_pieces;
+  even.resize(n / 2);
+  odd.resize(n / 2);
   stream.resize(run_zlib_bound(n));
-  ZipPredictor predictor(predicted.data(), n);
+  ZipPredictor predictor(even.data(), odd.data(), pieces, odd_pieces);
   for (int y = y0; y < y1; ++y) {
     size_t begin, end;
     nonzero(y, begin, end);
@@ -310,7 +350,8 @@ void encode_zip_chunk(const std::array<const char*, kChannels.size()>& bases,
     }
   }
   predictor.finish();
-  const size_t size = run_zlib_compress(predicted.data(), n, stream.data());
+  pieces.insert(pieces.end(), odd_pieces.begin(), odd_pieces.end());
+  const size_t size = run_zlib_compress_pieces(pieces.data(), pieces.size(), stream.data());
   if (size < n) {
     out.assign(reinterpret_cast<const char*>(stream.data()), size);
     return;

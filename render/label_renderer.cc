@@ -286,53 +286,92 @@ void clear_silhouette(const Intrinsics& camera, AmodalSilhouette& result) {
   }
 }
 
+/// What the frame says of the pixels of one row of an instance's box, [u0, u1) (clipped to the
+/// image by the caller) in row v: state 1 where the instance is the visible one, and wanted 1
+/// where another object hides it (a trace of the instance alone decides). `instance_ids` is the
+/// frame's instance map (instance + 1 = this instance); without extra geometry a pixel that
+/// shows no instance hits nothing, with it `frame_hits` tells.
+void classify_row(const uint32_t* instance_ids, const RayHit* frame_hits, bool extras, uint32_t id,
+                  int count, uint8_t* state, uint8_t* wanted) {
+  if (!extras) {
+    for (int k = 0; k < count; ++k) {
+      const uint32_t seen = instance_ids[k];
+      state[k] = seen == id ? 1 : 0;
+      wanted[k] = seen != id && seen != 0 ? 1 : 0;
+    }
+    return;
+  }
+  // Hidden behind another instance or extra geometry, or not there at all. A ray that hits
+  // nothing in the whole frame cannot hit this instance either.
+  for (int k = 0; k < count; ++k) {
+    const RayHit& first = frame_hits[k];
+    state[k] = first.instance == static_cast<int32_t>(id - 1) ? 1 : 0;
+    wanted[k] = first.instance != static_cast<int32_t>(id - 1) && first.hit() ? 1 : 0;
+  }
+}
+
 /// The amodal silhouette of instance `instance` (`alone`: a scene of it alone) within `rect`,
 /// into `result` (as the last call left it, or new); `state`, `wanted` and `hit` are working
-/// buffers (any contents).
+/// buffers (any contents). `instance_ids` and `frame_hits` are the frame's (label maps and
+/// primary hits), `extras` whether it has extra geometry.
 void amodal_silhouette(const FrameScene& alone, const Intrinsics& camera,
-                       const std::vector<RayHit>& frame_hits, int instance, const PixelRect& rect,
-                       TraceMode mode, std::vector<uint8_t>& state, std::vector<uint8_t>& wanted,
-                       std::vector<uint8_t>& hit, AmodalSilhouette& result) {
+                       const std::vector<uint32_t>& instance_ids,
+                       const std::vector<RayHit>& frame_hits, bool extras, int instance,
+                       const PixelRect& rect, TraceMode mode, std::vector<uint8_t>& state,
+                       std::vector<uint8_t>& wanted, std::vector<uint8_t>& hit,
+                       AmodalSilhouette& result) {
   clear_silhouette(camera, result);
   result.px_count_all = 0;
   result.bbox_obj = {-1, -1, -1, -1};
   if (rect.empty()) return;
-  const size_t count = static_cast<size_t>(rect.width()) * rect.height();
-  // state 1: known inside (visible in the frame); wanted: to trace against the instance alone.
+  const int w = rect.width();
+  const size_t count = static_cast<size_t>(w) * rect.height();
+  // state 1: known inside (visible in the frame); wanted: to trace against the instance alone
+  // (every pixel outside the image, in the enlarged canvas).
   state.resize(count);
   wanted.resize(count);
   hit.resize(count);
+  // The columns of the box inside the image: [in0, in1) (empty when none).
+  const int in0 = std::clamp(rect.u0, 0, camera.width), in1 = std::clamp(rect.u1, 0, camera.width);
+  const uint32_t id = static_cast<uint32_t>(instance) + 1;
   for (int v = rect.v0; v < rect.v1; ++v) {
-    for (int u = rect.u0; u < rect.u1; ++u) {
-      const size_t local = static_cast<size_t>(v - rect.v0) * rect.width() + (u - rect.u0);
-      const bool in_image = u >= 0 && v >= 0 && u < camera.width && v < camera.height;
-      if (!in_image) {
-        state[local] = 0;
-        wanted[local] = 1;
-        continue;
-      }
-      const RayHit& first = frame_hits[static_cast<size_t>(v) * camera.width + u];
-      state[local] = first.instance == instance ? 1 : 0;
-      // Hidden behind another instance, or not there at all. A ray that hits nothing in the
-      // whole frame cannot hit this instance either.
-      wanted[local] = first.instance != instance && first.hit() ? 1 : 0;
-    }
+    const size_t local = static_cast<size_t>(v - rect.v0) * w;
+    std::memset(state.data() + local, 0, static_cast<size_t>(w));
+    std::memset(wanted.data() + local, 1, static_cast<size_t>(w));
+    if (v < 0 || v >= camera.height || in0 >= in1) continue;
+    const size_t row = static_cast<size_t>(v) * camera.width;
+    classify_row(instance_ids.data() + row + in0, frame_hits.data() + row + in0, extras, id,
+                 in1 - in0, state.data() + local + (in0 - rect.u0),
+                 wanted.data() + local + (in0 - rect.u0));
   }
   alone.trace_any(camera, rect, hit.data(), wanted.data(), mode);
   int u_min = INT32_MAX, v_min = INT32_MAX, u_max = INT32_MIN, v_max = INT32_MIN;
   for (int v = rect.v0; v < rect.v1; ++v) {
-    for (int u = rect.u0; u < rect.u1; ++u) {
-      const size_t local = static_cast<size_t>(v - rect.v0) * rect.width() + (u - rect.u0);
-      const bool inside = state[local] == 1 || (wanted[local] && hit[local]);
-      if (!inside) continue;
-      ++result.px_count_all;
-      u_min = std::min(u_min, u);
-      v_min = std::min(v_min, v);
-      u_max = std::max(u_max, u);
-      v_max = std::max(v_max, v);
-      if (u >= 0 && v >= 0 && u < camera.width && v < camera.height) {
-        result.mask.at<uint8_t>(v, u) = 255;
-      }
+    const size_t local = static_cast<size_t>(v - rect.v0) * w;
+    // inside (0 or 1) = known inside, or wanted and hit, into state.
+    uint8_t* inside = state.data() + local;
+    const uint8_t* traced = wanted.data() + local;
+    const uint8_t* any = hit.data() + local;
+    int row_count = 0;
+    for (int k = 0; k < w; ++k) {
+      inside[k] = static_cast<uint8_t>(inside[k] | (traced[k] & any[k]));
+      row_count += inside[k];
+    }
+    if (row_count == 0) continue;
+    int first = 0, last = w - 1;
+    while (!inside[first]) ++first;
+    while (!inside[last]) --last;
+    result.px_count_all += row_count;
+    u_min = std::min(u_min, rect.u0 + first);
+    u_max = std::max(u_max, rect.u0 + last);
+    v_min = std::min(v_min, v);
+    v_max = std::max(v_max, v);
+    if (v < 0 || v >= camera.height) continue;
+    uint8_t* mask = result.mask.ptr<uint8_t>(v);
+    // Between the first and the last inside pixel: 255 inside, 0 (as it is) elsewhere.
+    const int from = std::max(rect.u0 + first, in0), to = std::min(rect.u0 + last + 1, in1);
+    for (int u = from; u < to; ++u) {
+      mask[u] = static_cast<uint8_t>(0 - inside[u - rect.u0]);
     }
   }
   if (result.px_count_all > 0) result.bbox_obj = {u_min, v_min, u_max - u_min, v_max - v_min};
@@ -415,8 +454,9 @@ void LabelRenderer::render_into(const Intrinsics& camera, const std::vector<GtIn
       const FrameScene alone(caster_, meshes, static_cast<int>(i));
       const PixelRect rect =
           projected_box(camera, models[i]->info, instances[i].cam_from_obj, canvas);
-      amodal_silhouette(alone, camera, frame.hits, static_cast<int>(i), rect, options.trace_mode,
-                        scratch->state, scratch->wanted, scratch->hit, frame.amodal[i]);
+      amodal_silhouette(alone, camera, frame.labels.instance, frame.hits, !extras.empty(),
+                        static_cast<int>(i), rect, options.trace_mode, scratch->state,
+                        scratch->wanted, scratch->hit, frame.amodal[i]);
     }
   }
   // Boxes on the enlarged canvas can be 9 images large: such buffers are not kept.

@@ -7,6 +7,9 @@
 
 #include "render/byte_runs.h"
 #include "render/error.h"
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
 
 namespace rdpn {
 
@@ -51,22 +54,25 @@ class BitWriter {
 /// frequency 0 get length 0. At least two symbols must be used (callers make sure of it), so the
 /// code is complete, as zlib's inflate wants.
 std::vector<uint8_t> huffman_lengths(std::vector<uint32_t> freq, int limit) {
+  constexpr size_t kMaxSymbols = 286;  // deflate's literal/length alphabet, the largest here
   const size_t n = freq.size();
+  RDPN_CHECK(n <= kMaxSymbols) << "Huffman code of " << n << " symbols";
   std::vector<uint8_t> lengths(n, 0);
+  // Fixed buffers: nodes 0..m-1 are leaves (in sorted order), m.. are internal.
+  std::array<uint64_t, kMaxSymbols> keys;
+  std::array<uint64_t, 2 * kMaxSymbols> weight;
+  std::array<int, 2 * kMaxSymbols> parent, depth;
   while (true) {
-    // Two-queue Huffman construction over the used symbols sorted by (frequency, symbol).
-    std::vector<int> leaves;
+    // Two-queue Huffman construction over the used symbols sorted by (frequency, symbol): one
+    // key per symbol, frequency above the symbol's 9 bits.
+    size_t m = 0;
     for (size_t s = 0; s < n; ++s) {
-      if (freq[s]) leaves.push_back(static_cast<int>(s));
+      if (freq[s]) keys[m++] = (static_cast<uint64_t>(freq[s]) << 9) | s;
     }
-    RDPN_CHECK(leaves.size() >= 2) << "Huffman code of " << leaves.size() << " symbols";
-    std::sort(leaves.begin(), leaves.end(),
-              [&](int a, int b) { return freq[a] != freq[b] ? freq[a] < freq[b] : a < b; });
-    const size_t m = leaves.size();
-    // Nodes 0..m-1 are leaves (in sorted order), m.. are internal; parent[] links them.
-    std::vector<uint64_t> weight(2 * m - 1);
-    std::vector<int> parent(2 * m - 1, -1);
-    for (size_t i = 0; i < m; ++i) weight[i] = freq[leaves[i]];
+    RDPN_CHECK(m >= 2) << "Huffman code of " << m << " symbols";
+    std::sort(keys.begin(), keys.begin() + m);
+    for (size_t i = 0; i < m; ++i) weight[i] = keys[i] >> 9;
+    std::fill_n(parent.begin(), 2 * m - 1, -1);
     size_t next_leaf = 0, next_inner = m, made = m;
     auto take = [&]() {
       if (next_leaf < m && (next_inner >= made || weight[next_leaf] <= weight[next_inner])) {
@@ -80,14 +86,13 @@ std::vector<uint8_t> huffman_lengths(std::vector<uint32_t> freq, int limit) {
       parent[a] = parent[b] = static_cast<int>(made);
       ++made;
     }
-    std::vector<int> depth(2 * m - 1, 0);
     int longest = 0;
     for (size_t i = 2 * m - 1; i-- > 0;) {
-      if (parent[i] >= 0) depth[i] = depth[parent[i]] + 1;
+      depth[i] = parent[i] >= 0 ? depth[parent[i]] + 1 : 0;
       if (i < m) longest = std::max(longest, depth[i]);
     }
     if (longest <= limit) {
-      for (size_t i = 0; i < m; ++i) lengths[leaves[i]] = static_cast<uint8_t>(depth[i]);
+      for (size_t i = 0; i < m; ++i) lengths[keys[i] & 511] = static_cast<uint8_t>(depth[i]);
       return lengths;
     }
     // Too deep: flatten the distribution and try again (deterministic, rarely needed).
@@ -147,26 +152,62 @@ const std::array<LengthCode, 259>& length_codes() {
   return table;
 }
 
-/// Tokens of a buffer with their symbol frequencies and the buffer's Adler-32 (RFC 1950).
+/// Tokens of a byte stream fed in pieces, with their symbol frequencies and the stream's
+/// Adler-32 (RFC 1950). The tokens depend only on the concatenation of the pieces: a run that
+/// crosses pieces is held back (pending) until it ends.
 class Tokeniser {
  public:
   explicit Tokeniser(uint16_t* tokens) : token_(tokens) {}
 
-  /// Cuts data[0, n) into tokens as run_deflate.h describes.
-  void run(const uint8_t* data, size_t n) {
+  /// Appends data[0, n), cut into tokens as run_deflate.h describes.
+  void feed(const uint8_t* data, size_t n) {
     if (n == 0) return;
-    literal(data[0]);
     size_t i = 1;
+    if (!started_) {
+      started_ = true;
+      literal(data[0]);
+    } else {
+      // The run of last_ that may be pending goes on as far as data repeats it.
+      const size_t same = run_length(data, n, last_);
+      run_ += same;
+      if (same == n) return;
+      flush_run();
+      literal(data[same]);
+      i = same + 1;
+    }
     while (i < n) {
       i = literals(data, n, i);
       if (i == n) break;
       // data[i] == data[i - 1]: a run of that byte.
       const uint8_t value = data[i];
       const size_t length = run_length(data + i, n - i, value);
-      this->run_of(value, length);
+      if (i + length == n) {  // it may go on in the next piece
+        last_ = value;
+        run_ = length;
+        return;
+      }
+      run_of(value, length);
       i += length;
     }
+    last_ = data[n - 1];
   }
+
+  /// Appends n bytes equal to `value` (the same tokens as feed() of them, in O(1)).
+  void feed_run(uint8_t value, size_t n) {
+    if (n == 0) return;
+    if (started_ && value == last_) {
+      run_ += n;
+      return;
+    }
+    flush_run();
+    started_ = true;
+    literal(value);
+    last_ = value;
+    run_ = n - 1;
+  }
+
+  /// Ends the stream (tokenises the pending run).
+  void finish() { flush_run(); }
 
   uint16_t* end() const { return token_; }
   /// Frequencies of the literal/length symbols 0..285 (the end of block not counted).
@@ -187,6 +228,22 @@ class Tokeniser {
   /// Emits the literals from data[i] (which differs from data[i - 1]) up to the next byte equal
   /// to the one before it; returns that byte's index (n when there is none).
   size_t literals(const uint8_t* data, size_t n, size_t i) {
+#if defined(__SSE2__)
+    while (i + 16 <= n) {
+      const __m128i bytes = _mm_loadu_si128(reinterpret_cast<const __m128i*>(data + i));
+      const __m128i before = _mm_loadu_si128(reinterpret_cast<const __m128i*>(data + i - 1));
+      const unsigned equal =
+          static_cast<unsigned>(_mm_movemask_epi8(_mm_cmpeq_epi8(bytes, before)));
+      if (equal == 0) {
+        literal_16(bytes);
+        i += 16;
+        continue;
+      }
+      const size_t count = static_cast<size_t>(__builtin_ctz(equal));
+      for (size_t k = 0; k < count; ++k) literal(data[i + k]);
+      return i + count;
+    }
+#endif
     constexpr uint64_t kOnes = 0x0101010101010101ull, kHighs = 0x8080808080808080ull;
     while (i + 8 <= n) {
       uint64_t word, before;
@@ -238,6 +295,35 @@ class Tokeniser {
     count_pending();
   }
 
+#if defined(__SSE2__)
+  /// Sixteen literals, the bytes of `bytes` from the lowest: what 16 literal() calls do.
+  void literal_16(__m128i bytes) {
+    const __m128i zero = _mm_setzero_si128();
+    const __m128i low = _mm_unpacklo_epi8(bytes, zero), high = _mm_unpackhi_epi8(bytes, zero);
+    _mm_storeu_si128(reinterpret_cast<__m128i*>(token_), low);
+    _mm_storeu_si128(reinterpret_cast<__m128i*>(token_ + 8), high);
+    token_ += 16;
+    const uint64_t first = static_cast<uint64_t>(_mm_cvtsi128_si64(bytes));
+    const uint64_t second =
+        static_cast<uint64_t>(_mm_cvtsi128_si64(_mm_unpackhi_epi64(bytes, bytes)));
+    for (int k = 0; k < 8; ++k) ++literal_freq_[k & 3][static_cast<uint8_t>(first >> (8 * k))];
+    for (int k = 0; k < 8; ++k) ++literal_freq_[k & 3][static_cast<uint8_t>(second >> (8 * k))];
+    // Adler-32 of the sixteen bytes b0..b15: s2 += 16 s1 + sum (16 - k) b_k, s1 += sum b_k.
+    const __m128i sums = _mm_sad_epu8(bytes, zero);
+    const uint64_t sum = static_cast<uint64_t>(_mm_cvtsi128_si64(sums)) +
+                         static_cast<uint64_t>(_mm_cvtsi128_si64(_mm_unpackhi_epi64(sums, sums)));
+    const __m128i weighted =
+        _mm_add_epi32(_mm_madd_epi16(low, _mm_setr_epi16(16, 15, 14, 13, 12, 11, 10, 9)),
+                      _mm_madd_epi16(high, _mm_setr_epi16(8, 7, 6, 5, 4, 3, 2, 1)));
+    const __m128i pairs = _mm_add_epi32(weighted, _mm_shuffle_epi32(weighted, 0x4E));
+    const __m128i total = _mm_add_epi32(pairs, _mm_shuffle_epi32(pairs, 0xB1));
+    s2_ += 16 * s1_ + static_cast<uint32_t>(_mm_cvtsi128_si32(total));
+    s1_ += sum;
+    pending_ += 15;
+    count_pending();
+  }
+#endif
+
   /// Reduces the checksum sums before they could overflow (every 2^16 unreduced bytes).
   void count_pending() {
     if (++pending_ < (1u << 16)) return;
@@ -266,7 +352,16 @@ class Tokeniser {
     }
   }
 
+  void flush_run() {
+    if (run_ == 0) return;
+    run_of(last_, run_);
+    run_ = 0;
+  }
+
   uint16_t* token_;
+  bool started_ = false;  // a byte was fed
+  uint8_t last_ = 0;      // the last byte fed
+  size_t run_ = 0;        // bytes equal to last_ after its token, not tokenised yet
   uint32_t literal_freq_[4][256] = {};
   uint32_t length_freq_[30] = {};
   uint64_t s1_ = 1, s2_ = 0;
@@ -280,10 +375,25 @@ size_t run_zlib_bound(size_t n) {
 }
 
 size_t run_zlib_compress(const uint8_t* data, size_t n, uint8_t* out) {
+  const BytePiece piece{data, n, 0};
+  return run_zlib_compress_pieces(&piece, 1, out);
+}
+
+size_t run_zlib_compress_pieces(const BytePiece* pieces, size_t piece_count, uint8_t* out) {
+  size_t n = 0;
+  for (size_t p = 0; p < piece_count; ++p) n += pieces[p].size;
   thread_local std::vector<uint16_t> token_buffer;
   if (token_buffer.size() < n + 1) token_buffer.resize(n + 1);
   Tokeniser tokeniser(token_buffer.data());
-  tokeniser.run(data, n);
+  for (size_t p = 0; p < piece_count; ++p) {
+    const BytePiece& piece = pieces[p];
+    if (piece.data) {
+      tokeniser.feed(piece.data, piece.size);
+    } else {
+      tokeniser.feed_run(piece.fill, piece.size);
+    }
+  }
+  tokeniser.finish();
   const uint16_t* const tokens = token_buffer.data();
   const uint16_t* const token = tokeniser.end();
   std::array<uint32_t, 286> freq = tokeniser.frequencies();

@@ -21,4 +21,17 @@ size_t run_zlib_bound(size_t n);
 /// returns its size. Thread-safe.
 size_t run_zlib_compress(const uint8_t* data, size_t n, uint8_t* out);
 
+/// A piece of the input of run_zlib_compress_pieces: `size` bytes at `data`, or, when `data` is
+/// null, `size` bytes equal to `fill`.
+struct BytePiece {
+  const uint8_t* data = nullptr;
+  size_t size = 0;
+  uint8_t fill = 0;
+};
+
+/// The same stream as run_zlib_compress of the concatenation of pieces[0, count) (n bytes in
+/// all), without making the concatenation: a piece of `fill` bytes costs O(1). `out` holds
+/// run_zlib_bound(n) bytes. Thread-safe.
+size_t run_zlib_compress_pieces(const BytePiece* pieces, size_t count, uint8_t* out);
+
 }  // namespace rdpn

@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <fstream>
 #include <limits>
+#include <opencv2/imgproc.hpp>
 #include <string>
 
 #include "render/atomic_file.h"
@@ -126,6 +127,37 @@ TEST(ImageIoFiles, IdenticalImagesGiveIdenticalBytes) {
   write_image(dir / "a.png", depth);
   write_image(dir / "b.png", depth.clone());
   EXPECT_EQ(read_file(dir / "a.png"), read_file(dir / "b.png"));
+}
+
+TEST(ImageIoFiles, MaskWithABoxHintGivesTheSameBytes) {
+  const fs::path dir = test::fresh_temp_dir();
+  // A disc and a ring cut by the box's edges, and an empty mask; boxes tight, loose, touching
+  // the image's edges, larger than the image and empty (for the empty mask).
+  cv::Mat mask(48, 64, CV_8UC1, cv::Scalar(0));
+  cv::circle(mask, {20, 30}, 9, cv::Scalar(255), cv::FILLED);
+  cv::circle(mask, {40, 20}, 12, cv::Scalar(255), 2);
+  const cv::Rect tight = cv::boundingRect(mask);
+  for (const cv::Rect& box :
+       {tight, cv::Rect(tight.x - 3, tight.y - 1, tight.width + 5, tight.height + 2),
+        cv::Rect(0, 0, 64, 48), cv::Rect(-10, -10, 100, 100),
+        cv::Rect(tight.x, 0, tight.width, 48)}) {
+    write_image(dir / "plain.png", mask);
+    write_mask_png(dir / "hinted.png", mask, box);
+    EXPECT_EQ(read_file(dir / "hinted.png"), read_file(dir / "plain.png")) << box;
+    EXPECT_EQ(cv::countNonZero(read_image(dir / "hinted.png") != mask), 0) << box;
+  }
+  const cv::Mat empty(48, 64, CV_8UC1, cv::Scalar(0));
+  write_image(dir / "plain.png", empty);
+  for (const cv::Rect& box : {cv::Rect(), cv::Rect(3, 4, 5, 6)}) {
+    write_mask_png(dir / "hinted.png", empty, box);
+    EXPECT_EQ(read_file(dir / "hinted.png"), read_file(dir / "plain.png")) << box;
+  }
+  // Images that are not masks go to write_image as they are.
+  cv::Mat noise(48, 64, CV_8UC1);
+  cv::randu(noise, 0, 256);
+  write_image(dir / "plain.png", noise);
+  write_mask_png(dir / "hinted.png", noise, cv::Rect(0, 0, 64, 48));
+  EXPECT_EQ(read_file(dir / "hinted.png"), read_file(dir / "plain.png"));
 }
 
 TEST(ImageIoErrors, ReadMissingOrUndecodable) {

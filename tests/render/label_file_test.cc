@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -243,6 +244,44 @@ TEST(LabelFileFormat, IdenticalInputGivesIdenticalBytes) {
   EXPECT_EQ(first, read_file(dir / "a.exr"));
   write_label_exr(dir / "c.exr", sample_labels(128, 96, 9));
   EXPECT_NE(first, read_file(dir / "c.exr"));
+}
+
+TEST(LabelFileFormat, ExtentGivesTheSameBytes) {
+  // Labels inside a ragged extent (rows of different spans, empty rows, full rows, a last chunk
+  // of fewer than 16 rows), with zeros inside the extent too: the file does not depend on it.
+  const fs::path dir = test::fresh_temp_dir();
+  for (const auto& [w, h] : {std::pair{64, 50}, std::pair{37, 17}, std::pair{2, 1}}) {
+    LabelImage labels = sample_labels(w, h, 12);
+    LabelExtent extent;
+    extent.begin.assign(h, 0);
+    extent.end.assign(h, 0);
+    for (int v = 0; v < h; ++v) {
+      if (v % 7 == 3) continue;  // empty row
+      extent.begin[v] = v % 5 == 0 ? 0 : (v * 3) % (w / 2 + 1);
+      extent.end[v] = v % 4 == 0 ? w : std::max(extent.begin[v], w - (v % (w / 2 + 1)));
+    }
+    for (int v = 0; v < h; ++v) {
+      for (int u = 0; u < w; ++u) {
+        if (u >= extent.begin[v] && u < extent.end[v]) continue;
+        const size_t i = static_cast<size_t>(v) * w + u;
+        labels.instance[i] = labels.region[i] = 0;
+        for (auto* map : {&labels.depth_mm, &labels.obj_x, &labels.obj_y, &labels.obj_z,
+                          &labels.res_x, &labels.res_y, &labels.res_z}) {
+          (*map)[i] = 0.0f;
+        }
+      }
+    }
+    write_label_exr(dir / "plain.exr", labels);
+    write_label_exr(dir / "extent.exr", labels, extent);
+    EXPECT_EQ(read_file(dir / "extent.exr"), read_file(dir / "plain.exr")) << w << " x " << h;
+    expect_equal_labels(read_label_exr(dir / "extent.exr"), labels);
+    // All zero: the chunks of background.
+    LabelImage zero;
+    zero.resize(w, h);
+    write_label_exr(dir / "plain.exr", zero);
+    write_label_exr(dir / "extent.exr", zero, extent);
+    EXPECT_EQ(read_file(dir / "extent.exr"), read_file(dir / "plain.exr")) << w << " x " << h;
+  }
 }
 
 TEST(LabelFileErrors, MissingFile) {

@@ -58,6 +58,38 @@ TEST(RunDeflate, LiteralsRunsAndLongInputs) {
   expect_round_trip(noise);
 }
 
+TEST(RunDeflate, PiecesGiveTheStreamOfTheirConcatenation) {
+  // Runs that cross pieces, fill pieces next to equal bytes, empty pieces and a fill first.
+  std::mt19937 random(11);
+  for (int trial = 0; trial < 200; ++trial) {
+    std::vector<std::vector<uint8_t>> bytes;
+    std::vector<BytePiece> pieces;
+    std::vector<uint8_t> whole;
+    const int count = 1 + static_cast<int>(random() % 12);
+    bytes.reserve(count);
+    for (int p = 0; p < count; ++p) {
+      const size_t size = random() % 3 == 0 ? random() % 4 : random() % 700;
+      const uint8_t value = static_cast<uint8_t>(random() % 3 == 0 ? 128 : random() % 4);
+      if (random() % 2) {
+        pieces.push_back({nullptr, size, value});
+        whole.insert(whole.end(), size, value);
+        continue;
+      }
+      bytes.emplace_back(size);
+      for (uint8_t& byte : bytes.back()) {
+        byte = random() % 3 ? value : static_cast<uint8_t>(random());
+      }
+      pieces.push_back({bytes.back().data(), size, 0});
+      whole.insert(whole.end(), bytes.back().begin(), bytes.back().end());
+    }
+    std::vector<uint8_t> a(run_zlib_bound(whole.size())), b(a.size());
+    a.resize(run_zlib_compress(whole.data(), whole.size(), a.data()));
+    b.resize(run_zlib_compress_pieces(pieces.data(), pieces.size(), b.data()));
+    ASSERT_EQ(a, b) << "trial " << trial;
+    EXPECT_EQ(inflate_all(b, whole.size()), whole);
+  }
+}
+
 TEST(RunDeflate, SameInputSameStream) {
   std::vector<uint8_t> data(5000);
   for (size_t i = 0; i < data.size(); ++i) data[i] = static_cast<uint8_t>((i / 7) * 31);

@@ -2,13 +2,14 @@
 find_package(Torch REQUIRED)
 find_package(Threads REQUIRED)
 
-# Evaluation metrics and result files: plain C++ (Eigen, nanoflann, OpenCV, rdpn_render), no
+# Evaluation metrics, rigid fits (rigid_fit.h) and result files: plain C++ (Eigen, nanoflann, OpenCV, rdpn_render), no
 # LibTorch, so that they compile fast and their tests stay light.
 add_library(rdpn_metrics
   metrics/accuracy.cc
   metrics/pose_error.cc
   metrics/symmetry.cc
   metrics/vsd.cc
+  rigid_fit.cc
 )
 target_include_directories(rdpn_metrics PUBLIC ${PROJECT_SOURCE_DIR})
 target_compile_options(rdpn_metrics PRIVATE ${RDPN_WARNINGS})
@@ -33,6 +34,7 @@ add_library(rdpn_train
   config.cc
   crop.cc
   dataset.cc
+  dense_pose_fit.cc
   eval_report.cc
   evaluation.cc
   infer.cc

@@ -72,6 +72,11 @@ NetworkEstimator::NetworkEstimator(const NetworkEstimatorOptions& options) : opt
   sample_options_.zoom = config_.zoom;
   sample_options_.augment.enabled = false;
 
+  if (options.dense_fit.icp) {
+    for (int id : obj_ids_)
+      model_points_.emplace(id, metrics::ModelPoints::from_mesh(db_.at(id).mesh));
+  }
+
   net_ = RdpnNet(config_.model);
   load_checkpoint(options.checkpoint, net_, nullptr);
   net_->to(device_);
@@ -107,8 +112,6 @@ std::vector<PoseResult> NetworkEstimator::estimate(const RgbdImage& image,
                     stack_samples(samples, &Sample::box).to(device_), n)
             .to(torch::kCPU);
     const auto t_acc = t.accessor<float, 2>();
-    const double seconds =
-        std::chrono::duration<double>(Clock::now() - start).count() / (last - first);
     for (size_t i = first; i < last; ++i) {
       const int b = static_cast<int>(i - first);
       PoseResult& r = results[i];
@@ -116,10 +119,32 @@ std::vector<PoseResult> NetworkEstimator::estimate(const RgbdImage& image,
       r.score = requests[i].score;
       r.cam_from_obj.t_mm = Eigen::Vector3d(t_acc[b][0], t_acc[b][1], t_acc[b][2]);
       r.cam_from_obj.R = egocentric_from_allocentric(matrix_of(rot_allo[b]), r.cam_from_obj.t_mm);
-      r.time_s = seconds;
+      if (uses_depth_fit())
+        r.cam_from_obj = fit_to_depth(image, requests[i], out, b, r.cam_from_obj);
     }
+    const double seconds =
+        std::chrono::duration<double>(Clock::now() - start).count() / (last - first);
+    for (size_t i = first; i < last; ++i) results[i].time_s = seconds;
   }
   return results;
+}
+
+bool NetworkEstimator::uses_depth_fit() const {
+  return options_.dense_fit.source != PoseSource::kHead || options_.dense_fit.icp;
+}
+
+Pose NetworkEstimator::fit_to_depth(const RgbdImage& image, const PoseRequest& request,
+                                    const NetOutput& out, int64_t b, const Pose& head) const {
+  const int row = table_.row(request.obj_id);
+  const int m = config_.model.output_size();
+  const CropBox box = crop_box_from_bbox(request.bbox_xywh.data(), image.k.width, image.k.height,
+                                         sample_options_.zoom, nullptr);
+  const CropPrediction prediction = decode_crop(out, b, table_, row);
+  const auto model = model_points_.find(request.obj_id);
+  return dense_pose(head, prediction, crop_camera_xyz(image.depth_mm, image.k, box, m),
+                    crop_camera_xyz(image.depth_mm, image.k, box, 2 * m),
+                    model == model_points_.end() ? nullptr : &model->second,
+                    db_.at(request.obj_id).info.diameter_mm, options_.dense_fit);
 }
 
 }  // namespace rdpn::train

@@ -1,14 +1,17 @@
 #pragma once
 // The RDPN network of a checkpoint as a PoseEstimator: crops every request's box (the test-time
 // crop of sample.h: the box as given, no jitter), runs the network in batches, and decodes the
-// allocentric 6D rotation and SITE translation (pose_encoding.h) into cam_from_obj.
+// allocentric 6D rotation and SITE translation (pose_encoding.h) into cam_from_obj; optionally
+// replaces or refines that pose with the depth (dense_pose_fit.h).
 #include <filesystem>
+#include <map>
 #include <memory>
 #include <string>
 #include <vector>
 
 #include "render/object_db.h"
 #include "train/config.h"
+#include "train/dense_pose_fit.h"
 #include "train/net.h"
 #include "train/object_table.h"
 #include "train/pose_estimator.h"
@@ -22,6 +25,7 @@ struct NetworkEstimatorOptions {
   int threads = 2;                   // torch::set_num_threads
   int batch_size = 8;                // crops per forward pass
   std::string device = "cpu";        // cpu, or cuda in a CUDA build
+  DenseFitOptions dense_fit;         // pose head (default), or a 3D-3D fit and / or ICP
 };
 
 class NetworkEstimator : public PoseEstimator {
@@ -41,12 +45,18 @@ class NetworkEstimator : public PoseEstimator {
   int64_t step() const { return step_; }
 
  private:
+  bool uses_depth_fit() const;
+  /// The pose of request `request` (sample `b` of `out`) by options_.dense_fit, from `head`.
+  Pose fit_to_depth(const RgbdImage& image, const PoseRequest& request, const NetOutput& out,
+                    int64_t b, const Pose& head) const;
+
   NetworkEstimatorOptions options_;
   TrainConfig config_;
   ObjectDb db_;
   ObjectTable table_;
   std::vector<int> obj_ids_;
   SampleOptions sample_options_;
+  std::map<int, metrics::ModelPoints> model_points_;  // for ICP, by obj_id
   RdpnNet net_{nullptr};
   torch::Device device_{torch::kCPU};
   int64_t step_ = 0;

@@ -3,6 +3,7 @@
 add_executable(rdpn_eval_tests
   metrics_test.cc
   report_test.cc
+  rigid_fit_test.cc
   ../render/test_meshes.cc
   ../render/test_paths.cc
 )

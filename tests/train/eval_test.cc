@@ -252,10 +252,15 @@ TEST(NetworkEstimator, OverfittedNetworkRecoversItsTrainingPoses) {
   untrained.optim.lr = 1e-12;  // one step that changes nothing measurable
   untrained.run.out = (dir / "untrained").string();
   const fs::path trained_file = fit(c, o).checkpoint, untrained_file = fit(untrained, o).checkpoint;
-  const auto mean_te = [&](const fs::path& checkpoint) {
+  const auto mean_te = [&](const fs::path& checkpoint, PoseSource source = PoseSource::kHead) {
     NetworkEstimatorOptions options;
     options.checkpoint = checkpoint;
     options.threads = 1;
+    options.dense_fit.source = source;
+    options.dense_fit.icp = source == PoseSource::kFit;
+    // 150 steps teach the tiny network where the object is, not yet a confident mask (its
+    // maximum is 0.1-0.3 on these crops): a low threshold gives the fit its pixels.
+    options.dense_fit.mask_threshold = 0.05;
     NetworkEstimator estimator(options);
     double sum = 0;
     for (size_t i = 0; i < dataset.size(); ++i) {
@@ -271,8 +276,14 @@ TEST(NetworkEstimator, OverfittedNetworkRecoversItsTrainingPoses) {
     return sum / dataset.size();
   };
   const double trained = mean_te(trained_file), before = mean_te(untrained_file);
-  std::printf("mean translation error: untrained %.1f mm, overfitted %.1f mm\n", before, trained);
+  const double fitted = mean_te(trained_file, PoseSource::kFit);
+  std::printf(
+      "mean translation error: untrained %.1f mm, overfitted %.1f mm, its fit + ICP %.1f mm\n",
+      before, trained, fitted);
   EXPECT_LT(trained, 0.3 * before);
+  // The 3D-3D fit of its coordinates to the (clean) depth, refined by ICP, does better still
+  // (measured 28.1 -> 18.8 mm): the fit path decodes the same maps and uses the depth.
+  EXPECT_LT(fitted, trained);
 }
 
 TEST(Cli, EvalAndInferWithATinyCheckpoint) {
@@ -289,6 +300,17 @@ TEST(Cli, EvalAndInferWithATinyCheckpoint) {
       << output;
   EXPECT_NE(output.find("| all |"), std::string::npos) << output;
   EXPECT_TRUE(fs::exists(dir / "eval" / "index.md"));
+  // The pose from the depth fit, and a bad --pose named in its error.
+  const std::string eval_fit = train + " eval --checkpoint " + checkpoint.string() + " --dataset " +
+                               data.string() +
+                               " --split train_synt --threads 1 --quiet --max-images 2";
+  ASSERT_EQ(run(eval_fit + " --out " + (dir / "eval_fit").string() + " --pose fit --icp", &output),
+            0)
+      << output;
+  EXPECT_NE(output.find("| all |"), std::string::npos) << output;
+  EXPECT_NE(run(eval_fit + " --out " + (dir / "eval_bad").string() + " --pose pnp", &output), 0);
+  EXPECT_NE(output.find("--pose"), std::string::npos) << output;
+  EXPECT_NE(output.find("pnp"), std::string::npos) << output;
   // --metrics-models replaces the models of the metrics only: the network still loads its own,
   // and an empty folder there is an error that names it.
   fs::create_directories(dir / "no_models");

@@ -3,9 +3,9 @@
 //                  [--device cpu|cuda] [--out DIR]
 //   rdpn-train eval --checkpoint CKPT | --baseline SPLIT... --dataset DIR --split NAME
 //                   [--detections FILE [--all-detections]] [--models DIR]
-//                   [--metrics-models DIR] [--out DIR] ...
+//                   [--metrics-models DIR] [--pose head|fit] [--icp] [--out DIR] ...
 //   rdpn-train infer --checkpoint CKPT --rgb FILE --depth FILE --camera FILE --boxes FILE
-//                    [--depth-scale S] [--out DIR]
+//                    [--depth-scale S] [--out DIR] [--pose head|fit] [--icp]
 //   rdpn-train presets      parameter counts and FLOPs of the network presets
 // Errors (rdpn::Error) are printed as they are and give exit status 1.
 #include <CLI/CLI.hpp>
@@ -58,6 +58,8 @@ struct EvalArgs {
   int threads = 2, batch = 8, max_images = 0, overlays = 8;
   double visib_min = 0.1;
   std::string device = "cpu";
+  rdpn::train::DenseFitOptions dense_fit;
+  std::string pose = "head";
 };
 
 int run_eval(const EvalArgs& a) {
@@ -82,6 +84,8 @@ int run_eval(const EvalArgs& a) {
     net_options.threads = a.threads;
     net_options.batch_size = a.batch;
     net_options.device = a.device;
+    net_options.dense_fit = a.dense_fit;
+    net_options.dense_fit.source = rdpn::train::parse_pose_source(a.pose, "--pose");
     estimator = std::make_unique<rdpn::train::NetworkEstimator>(net_options);
   }
   const rdpn::train::EvalResult result = rdpn::train::evaluate(*estimator, options);
@@ -91,11 +95,13 @@ int run_eval(const EvalArgs& a) {
   return EXIT_SUCCESS;
 }
 
-int run_infer(const std::string& checkpoint, const rdpn::train::InferOptions& options,
-              int threads) {
+int run_infer(const std::string& checkpoint, const rdpn::train::InferOptions& options, int threads,
+              const rdpn::train::DenseFitOptions& dense_fit, const std::string& pose) {
   rdpn::train::NetworkEstimatorOptions net_options;
   net_options.checkpoint = checkpoint;
   net_options.threads = threads;
+  net_options.dense_fit = dense_fit;
+  net_options.dense_fit.source = rdpn::train::parse_pose_source(pose, "--pose");
   rdpn::train::NetworkEstimator estimator(net_options);
   const auto results = rdpn::train::infer(estimator, options);
   for (const auto& r : results)
@@ -168,6 +174,18 @@ int main(int argc, char** argv) {
   eval->add_option("--batch", eval_args.batch, "crops per forward pass (default 8)");
   eval->add_option("--device", eval_args.device, "cpu or cuda");
   eval->add_flag("--quiet", eval_args.quiet, "no progress bar");
+  const char* pose_help =
+      "head: the network's pose head (default); fit: RANSAC 3D-3D fit of the predicted object "
+      "coordinates to the depth in the predicted mask";
+  const char* icp_help = "refine the pose by ICP of the model against the depth in the mask";
+  eval->add_option("--pose", eval_args.pose, pose_help);
+  eval->add_flag("--icp", eval_args.dense_fit.icp, icp_help);
+  eval->add_option("--fit-inlier", eval_args.dense_fit.inlier_fraction,
+                   "fit: RANSAC inlier distance / model diameter (default 0.15)");
+  eval->add_option("--fit-iterations", eval_args.dense_fit.ransac.iterations,
+                   "fit: RANSAC minimal sets tried (default 1000)");
+  eval->add_option("--fit-hypotheses", eval_args.dense_fit.ransac.hypotheses,
+                   "fit + icp: distinct RANSAC hypotheses refined by ICP (default 48)");
 
   rdpn::train::InferOptions infer_options;
   std::string infer_checkpoint;
@@ -183,6 +201,10 @@ int main(int argc, char** argv) {
                     "mm per depth unit (overrides the camera file)");
   infer->add_option("--out", infer_options.out, "output folder (default infer)");
   infer->add_option("--threads", infer_threads, "LibTorch threads (default 2)");
+  std::string infer_pose = "head";
+  rdpn::train::DenseFitOptions infer_fit;
+  infer->add_option("--pose", infer_pose, pose_help);
+  infer->add_flag("--icp", infer_fit.icp, icp_help);
 
   CLI::App* presets = app.add_subcommand("presets", "parameters and FLOPs of the presets");
   CLI11_PARSE(app, argc, argv);
@@ -193,7 +215,8 @@ int main(int argc, char** argv) {
         throw rdpn::Error("eval: give --checkpoint FILE or --baseline SPLIT");
       return run_eval(eval_args);
     }
-    if (infer->parsed()) return run_infer(infer_checkpoint, infer_options, infer_threads);
+    if (infer->parsed())
+      return run_infer(infer_checkpoint, infer_options, infer_threads, infer_fit, infer_pose);
     if (presets->parsed()) return run_presets();
   } catch (const rdpn::Error& e) {
     std::fprintf(stderr, "rdpn-train: %s\n", e.what());

@@ -93,14 +93,18 @@ struct ModelPoints::Index {
         cloud{points},
         tree(3, cloud, nanoflann::KDTreeSingleIndexAdaptorParams(kLeafSize)) {}
 
-  /// Distance (mm) from `query` (object frame) to the nearest model point.
-  double nearest_distance(const Eigen::Vector3d& query) const {
+  /// Index of the model point nearest to `query` (object frame) and its squared distance (mm^2).
+  std::pair<size_t, double> nearest(const Eigen::Vector3d& query) const {
     size_t index = 0;
     double squared = 0;
     nanoflann::KNNResultSet<double, size_t> result(1);
     result.init(&index, &squared);
     tree.findNeighbors(result, query.data(), nanoflann::SearchParams());
-    return std::sqrt(squared);
+    return {index, squared};
+  }
+  /// Distance (mm) from `query` (object frame) to the nearest model point.
+  double nearest_distance(const Eigen::Vector3d& query) const {
+    return std::sqrt(nearest(query).second);
   }
 
   const std::vector<Eigen::Vector3d> points;
@@ -119,6 +123,10 @@ ModelPoints::ModelPoints(std::vector<Eigen::Vector3d> points_mm) {
     }
   }
   index_ = std::make_shared<const Index>(std::move(points_mm));
+}
+
+size_t ModelPoints::nearest(const Eigen::Vector3d& query_obj_mm) const {
+  return index_->nearest(query_obj_mm).first;
 }
 
 ModelPoints ModelPoints::from_mesh(const TriangleMesh& mesh) {

@@ -31,6 +31,8 @@ class ModelPoints {
 
   const std::vector<Eigen::Vector3d>& points() const;
   size_t size() const { return points().size(); }
+  /// Index of the point nearest to `query_obj_mm` (object frame, mm), by the k-d tree.
+  size_t nearest(const Eigen::Vector3d& query_obj_mm) const;
 
   /// ADD (bop add): mean over points x of |est(x) - gt(x)| (mm).
   double add(const Pose& est, const Pose& gt) const;

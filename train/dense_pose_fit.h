@@ -1,0 +1,73 @@
+#pragma once
+// A pose from the network's dense outputs and the measured depth, instead of (or after) the pose
+// head: the predicted object coordinates of the pixels in the predicted mask are paired with the
+// camera points of the depth there and fitted by RANSAC (rigid_fit.h), and the pose (fitted or
+// the head's) can be refined by ICP of the model against the same depth points. This is the
+// 3D-3D solve of RGB-D estimators (PVN3D, FFB6D) applied to RDPN's maps; the head stays the
+// default, as in the paper.
+#include <opencv2/core.hpp>
+#include <string>
+
+#include "train/crop.h"
+#include "train/net.h"
+#include "train/object_table.h"
+#include "train/rigid_fit.h"
+
+namespace rdpn::train {
+
+/// Where the estimate's pose comes from.
+enum class PoseSource {
+  kHead,  // the network's pose head (allocentric 6D rotation, SITE translation)
+  kFit,   // RANSAC 3D-3D fit of the predicted object coordinates to the depth (head on failure)
+};
+PoseSource parse_pose_source(const std::string& text, const std::string& where);
+std::string to_string(PoseSource source);
+
+/// RANSAC settings of the dense fit (see DenseFitOptions).
+inline RansacOptions default_ransac() {
+  RansacOptions options;
+  options.iterations = 1000;
+  options.hypotheses = 48;
+  return options;
+}
+
+struct DenseFitOptions {
+  PoseSource source = PoseSource::kHead;
+  bool icp = false;               // refine the pose by ICP against the depth in the predicted mask
+  double inlier_fraction = 0.15;  // RANSAC inlier distance as a fraction of the model diameter
+  double mask_threshold = 0.5;    // a pixel is the object's where sigmoid(mask logit) > this
+  // 1000 minimal sets, up to 48 distinct hypotheses (each one an ICP start): on LM-O driller
+  // (scripts/accuracy_lmo.sh) 1 / 6 / 24 / 48 / 128 hypotheses gave ADD(-S) 0.1 d of
+  // 46 / 53 / 56 / 61 / 63 %, at about 0.1 / 0.15 / 0.25 / 0.2 / 0.45 s per object.
+  RansacOptions ransac = default_ransac();
+  // ICP runs from every fitted hypothesis and the head's pose: first a short ICP on at most
+  // `screen_points` depth points ranks them, then `icp_options` refines the `finalists` best.
+  IcpOptions screen_icp{10, 30.0, 10.0};
+  int screen_points = 400;
+  int finalists = 3;
+  IcpOptions icp_options;
+};
+
+/// The network's dense prediction of one crop at the output resolution m (CV_32F, CV_32FC3):
+/// mask probability, and object coordinates in mm (object frame) decoded from anchor + residual
+/// (or plain coordinates) with the object's normalisation (object_table.h).
+struct CropPrediction {
+  cv::Mat mask_prob;   // [m, m] in [0, 1]
+  cv::Mat obj_xyz_mm;  // [m, m] x 3
+};
+
+/// Sample `b` of a batch's output; `row` is the object's row of `table`.
+CropPrediction decode_crop(const NetOutput& out, int64_t b, const ObjectTable& table, int64_t row);
+
+/// Camera points (mm) of `box` at `size` x `size`: nearest-neighbour depth back-projected with
+/// K_crop (whatever the network was fed), 0 where depth is missing. CV_32FC3.
+cv::Mat crop_camera_xyz(const cv::Mat& depth_mm, const Intrinsics& k, const CropBox& box, int size);
+
+/// The pose of one crop by `options`, from `head` (the pose head's estimate), the prediction,
+/// the crop's camera points at the output resolution m and at 2m (ICP), and the model's points
+/// (needed for ICP only; may be null without).
+Pose dense_pose(const Pose& head, const CropPrediction& prediction, const cv::Mat& cam_xyz_m,
+                const cv::Mat& cam_xyz_2m, const metrics::ModelPoints* model, double diameter_mm,
+                const DenseFitOptions& options);
+
+}  // namespace rdpn::train

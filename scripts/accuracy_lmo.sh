@@ -36,7 +36,8 @@ render() {
 }
 
 # train_and_eval NAME CONFIG [--set k=v ...]: trains (or resumes) into $OUT/runs/NAME, evaluates
-# on the test split into $OUT/eval/NAME, logs the wall times.
+# on the test split into $OUT/eval/NAME (the pose head) and $OUT/eval/NAME_fit_icp (the pose
+# fitted to the depth: --pose fit --icp), logs the wall times.
 train_and_eval() {
   local name=$1 config=$2
   shift 2
@@ -48,6 +49,9 @@ train_and_eval() {
   echo "$name: training wall time $(( SECONDS - start )) s (this invocation)" | tee -a "$OUT/times.txt"
   "$TRAIN" eval --checkpoint "$run/checkpoint.pt" --dataset "$OUT" --split test_pbr \
     --models "$MODELS" --out "$OUT/eval/$name" --threads "$THREADS" --quiet ${EVAL_EXTRA:-}
+  "$TRAIN" eval --checkpoint "$run/checkpoint.pt" --dataset "$OUT" --split test_pbr \
+    --models "$MODELS" --out "$OUT/eval/${name}_fit_icp" --threads "$THREADS" --quiet \
+    --pose fit --icp ${EVAL_EXTRA:-}
 }
 
 sets() {  # SET="a=b c=d" -> --set a=b --set c=d
@@ -63,14 +67,19 @@ ablation_table() {
     echo "default setting (residual coordinates, K_crop, both correspondences, 32 anchors); every"
     echo "other row changes one switch of it. Loss terms: mean of the last ten logged steps."
     echo
-    echo "| setting | ADD(-S) 0.02d | 0.05d | 0.1d | AUC ADD-S | median re (deg) | median te (mm) | training s | final loss terms |"
-    echo "|---|---|---|---|---|---|---|---|---|"
+    echo "Pose head, and (last columns) the pose fitted to the depth (--pose fit --icp)."
+    echo
+    echo "| setting | ADD(-S) 0.02d | 0.05d | 0.1d | AUC ADD-S | median re (deg) | median te (mm) | fit+ICP 0.02d | 0.05d | 0.1d | training s | final loss terms |"
+    echo "|---|---|---|---|---|---|---|---|---|---|---|---|"
     for name in ${ABLATIONS:-residual plain k_org 2d3d 3d3d anchors4 anchors16 anchors64}; do
       python3 - "$OUT" "$name" <<'PY'
 import csv, json, re, sys
 out, name = sys.argv[1], sys.argv[2]
-rows = json.load(open("%s/eval/ablation_%s/metrics.json" % (out, name)))["rows"]
-r = [x for x in rows if x["name"] == "8"][0]
+def driller_row(folder):
+    rows = json.load(open("%s/eval/%s/metrics.json" % (out, folder)))["rows"]
+    return [x for x in rows if x["name"] == "8"][0]
+r = driller_row("ablation_" + name)
+fi = driller_row("ablation_%s_fit_icp" % name)
 f = lambda v, s=100: "-" if v is None else "%.1f" % (s * v)
 times = [int(m.group(1)) for m in (re.match(r"ablation_%s: training wall time (\d+) s" % re.escape(name), line)
                                     for line in open("%s/times.txt" % out)) if m]
@@ -79,8 +88,10 @@ log = list(csv.DictReader(open("%s/runs/ablation_%s/log.csv" % (out, name))))
 last = log[-10:]  # mean of the last ten logged rows
 terms = [k for k in ("mask", "region", "coord", "rot", "centroid", "z") if k in log[0] and log[0][k] != ""]
 loss = " ".join("%s %.3f" % (k, sum(float(x[k]) for x in last) / len(last)) for k in terms)
-print("| %s | %s | %s | %s | %s | %s | %s | %s | %s |" % (name, f(r["add_s_0.02d"]), f(r["add_s_0.05d"]),
-    f(r["add_s_0.1d"]), f(r["auc_adds"]), f(r["median_re_deg"], 1), f(r["median_te_mm"], 1), seconds, loss))
+print("| %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s |" % (name, f(r["add_s_0.02d"]),
+    f(r["add_s_0.05d"]), f(r["add_s_0.1d"]), f(r["auc_adds"]), f(r["median_re_deg"], 1),
+    f(r["median_te_mm"], 1), f(fi["add_s_0.02d"]), f(fi["add_s_0.05d"]), f(fi["add_s_0.1d"]),
+    seconds, loss))
 PY
     done
   } | tee "$OUT/eval/ablations.md"

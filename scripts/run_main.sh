@@ -44,9 +44,11 @@ train_start=$SECONDS
 train_seconds=$(( SECONDS - train_start ))
 cp "$OUT/train/losses.png" "$REPORT/losses.png"
 
-echo "== evaluating on the held-out split -> $REPORT/eval, $REPORT/eval_baseline"
+echo "== evaluating on the held-out split -> $REPORT/eval, $REPORT/eval_fit_icp, $REPORT/eval_baseline"
 "$TRAIN" eval --checkpoint "$OUT/train/checkpoint.pt" --dataset "$OUT/dataset" --split test_pbr \
   --out "$REPORT/eval" --quiet
+"$TRAIN" eval --checkpoint "$OUT/train/checkpoint.pt" --dataset "$OUT/dataset" --split test_pbr \
+  --out "$REPORT/eval_fit_icp" --quiet --pose fit --icp --overlays 4
 "$TRAIN" eval --baseline "$OUT/dataset/train_pbr" --dataset "$OUT/dataset" --split test_pbr \
   --out "$REPORT/eval_baseline" --quiet --overlays 0
 
@@ -87,6 +89,15 @@ echo "== evaluating on the held-out split -> $REPORT/eval, $REPORT/eval_baseline
   echo "Predicted (green) and true (blue) outlines:"
   echo
   echo "![overlays](eval/overlays.jpg)"
+  echo
+  echo "## The same network, its pose fitted to the depth (\`--pose fit --icp\`)"
+  echo
+  echo "The predicted object coordinates in the predicted mask, fitted to the depth by RANSAC and"
+  echo "refined by ICP (README: Training, evaluation and inference):"
+  echo
+  sed -n '3,$p' "$REPORT/eval_fit_icp/metrics.md"
+  echo
+  echo "![overlays, fit + ICP](eval_fit_icp/overlays.jpg)"
   echo
   echo "## The trivial baseline (box centre at the median depth, mean training rotation)"
   echo

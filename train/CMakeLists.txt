@@ -55,7 +55,7 @@ target_include_directories(rdpn_train PUBLIC ${PROJECT_SOURCE_DIR})
 target_compile_options(rdpn_train PRIVATE ${RDPN_WARNINGS})
 # torch's imported include directories are /usr/include...: already system headers, so
 # ${RDPN_WARNINGS} stay clean.
-target_link_libraries(rdpn_train PUBLIC rdpn_render rdpn_metrics rdpn_report torch yaml-cpp PRIVATE Threads::Threads)
+target_link_libraries(rdpn_train PUBLIC rdpn_render rdpn_metrics rdpn_report torch yaml-cpp PRIVATE Threads::Threads TBB::tbb)
 # One precompiled <torch/torch.h>, reused by the binaries and the tests.
 target_precompile_headers(rdpn_train PRIVATE <torch/torch.h>)
 if(RDPN_TRAIN_CUDA)

@@ -1,5 +1,9 @@
 #include "train/network_estimator.h"
 
+#include <tbb/parallel_for.h>
+#include <tbb/task_arena.h>
+
+#include <algorithm>
 #include <chrono>
 
 #include "render/error.h"
@@ -119,9 +123,8 @@ std::vector<PoseResult> NetworkEstimator::estimate(const RgbdImage& image,
       r.score = requests[i].score;
       r.cam_from_obj.t_mm = Eigen::Vector3d(t_acc[b][0], t_acc[b][1], t_acc[b][2]);
       r.cam_from_obj.R = egocentric_from_allocentric(matrix_of(rot_allo[b]), r.cam_from_obj.t_mm);
-      if (uses_depth_fit())
-        r.cam_from_obj = fit_to_depth(image, requests[i], out, b, r.cam_from_obj);
     }
+    if (uses_depth_fit()) fit_batch_to_depth(image, requests, first, last, out, results);
     const double seconds =
         std::chrono::duration<double>(Clock::now() - start).count() / (last - first);
     for (size_t i = first; i < last; ++i) results[i].time_s = seconds;
@@ -133,13 +136,30 @@ bool NetworkEstimator::uses_depth_fit() const {
   return options_.dense_fit.source != PoseSource::kHead || options_.dense_fit.icp;
 }
 
+void NetworkEstimator::fit_batch_to_depth(const RgbdImage& image,
+                                          const std::vector<PoseRequest>& requests, size_t first,
+                                          size_t last, const NetOutput& out,
+                                          std::vector<PoseResult>& results) const {
+  // The tensors are read here, one crop after the other; the fits, plain C++, run in parallel
+  // (each writes its own result: the same poses whatever the thread count).
+  std::vector<CropPrediction> predictions;
+  for (size_t i = first; i < last; ++i)
+    predictions.push_back(
+        decode_crop(out, static_cast<int64_t>(i - first), table_, table_.row(requests[i].obj_id)));
+  tbb::task_arena arena(std::max(1, options_.threads));
+  arena.execute([&] {
+    tbb::parallel_for(first, last, [&](size_t i) {
+      results[i].cam_from_obj =
+          fit_to_depth(image, requests[i], predictions[i - first], results[i].cam_from_obj);
+    });
+  });
+}
+
 Pose NetworkEstimator::fit_to_depth(const RgbdImage& image, const PoseRequest& request,
-                                    const NetOutput& out, int64_t b, const Pose& head) const {
-  const int row = table_.row(request.obj_id);
+                                    const CropPrediction& prediction, const Pose& head) const {
   const int m = config_.model.output_size();
   const CropBox box = crop_box_from_bbox(request.bbox_xywh.data(), image.k.width, image.k.height,
                                          sample_options_.zoom, nullptr);
-  const CropPrediction prediction = decode_crop(out, b, table_, row);
   const auto model = model_points_.find(request.obj_id);
   return dense_pose(head, prediction, crop_camera_xyz(image.depth_mm, image.k, box, m),
                     crop_camera_xyz(image.depth_mm, image.k, box, 2 * m),

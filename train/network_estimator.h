@@ -46,9 +46,14 @@ class NetworkEstimator : public PoseEstimator {
 
  private:
   bool uses_depth_fit() const;
-  /// The pose of request `request` (sample `b` of `out`) by options_.dense_fit, from `head`.
-  Pose fit_to_depth(const RgbdImage& image, const PoseRequest& request, const NetOutput& out,
-                    int64_t b, const Pose& head) const;
+  /// results[first, last) (requests[first, last), the batch `out`) by options_.dense_fit, from
+  /// the head's poses they hold; the crops in parallel (options_.threads).
+  void fit_batch_to_depth(const RgbdImage& image, const std::vector<PoseRequest>& requests,
+                          size_t first, size_t last, const NetOutput& out,
+                          std::vector<PoseResult>& results) const;
+  /// The pose of one request from its decoded crop, by options_.dense_fit, from `head`.
+  Pose fit_to_depth(const RgbdImage& image, const PoseRequest& request,
+                    const CropPrediction& prediction, const Pose& head) const;
 
   NetworkEstimatorOptions options_;
   TrainConfig config_;

@@ -16,7 +16,9 @@
 #include "render/image_io.h"
 #include "render/label_file.h"
 #include "render/object_pool.h"
+#include "render/png_gray.h"
 #include "render/progress.h"
+#include "render/visibility_row.h"
 
 namespace rdpn {
 namespace fs = std::filesystem;
@@ -37,12 +39,22 @@ PixelRect in_image_box(const AmodalSilhouette& amodal, int width, int height) {
   return rect;
 }
 
-/// bop_toolkit's misc.depth_im_to_dist_im_fast for one pixel, in its order of operations.
-double distance_of(double u, double v, double z, const Intrinsics& camera, double inv_fx,
-                   double inv_fy) {
-  const double x = (u - camera.cx) * z * inv_fx;
-  const double y = (v - camera.cy) * z * inv_fy;
-  return std::sqrt(x * x + y * y + z * z);
+/// Throws rdpn::Error naming `file` unless a depth image of cols x rows is width x height.
+void check_depth_size(const fs::path& file, int cols, int rows, int width, int height) {
+  if (cols == width && rows == height) return;
+  throw_input_error(
+      file.string(), "size",
+      std::to_string(width) + " x " + std::to_string(height) + " (the scene's images)",
+      std::to_string(cols) + " x " + std::to_string(rows));
+}
+
+/// out[u] = float32(value u) * scale for the `width` big-endian uint16 values of `row` (a PNG
+/// row), as bop_toolkit converts a depth PNG to mm.
+void big_endian_to_mm(const uint8_t* row, int width, float scale, float* out) {
+  for (int u = 0; u < width; ++u) {
+    const int value = (row[2 * u] << 8) | row[2 * u + 1];
+    out[u] = static_cast<float>(value) * scale;
+  }
 }
 
 std::string describe_count(size_t count, const char* what) {
@@ -76,6 +88,7 @@ struct ImageBuffers {
   std::vector<cv::Mat> visible;       // mask_visib
   std::vector<cv::Rect> visible_box;  // per visible mask: where it may be non-zero
   std::vector<float> measured;        // the depth PNG, mm (empty without one)
+  GrayPng depth_png;                  // the depth PNG's decoding buffers
 };
 
 cv::Rect to_cv_rect(const PixelRect& rect) {
@@ -119,6 +132,67 @@ void partition_into_zeros(const LabelImage& labels, const LabelExtent& extent, i
   }
 }
 
+/// hidden[(v - v0) * rect.width() + (u - u0)] = 1 (else 0) for the pixels of `rect` inside
+/// instance `id`'s silhouette where the label pass saw another instance (or none); true if any.
+bool mark_hidden(const AmodalSilhouette& amodal, const LabelImage& labels, uint32_t id,
+                 const PixelRect& rect, std::vector<uint8_t>& hidden) {
+  hidden.assign(static_cast<size_t>(rect.width()) * rect.height(), 0);
+  int any = 0;
+  for (int v = rect.v0; v < rect.v1; ++v) {
+    const uint8_t* inside = amodal.mask.ptr<uint8_t>(v) + rect.u0;
+    const uint32_t* visible_id =
+        labels.instance.data() + static_cast<size_t>(v) * labels.width + rect.u0;
+    uint8_t* out = hidden.data() + static_cast<size_t>(v - rect.v0) * rect.width();
+    for (int k = 0; k < rect.width(); ++k) {  // branch-free: vectorised
+      out[k] = (inside[k] != 0) & (visible_id[k] != id);
+      any |= out[k];
+    }
+  }
+  return any != 0;
+}
+
+/// bop19_visible_masks into `masks`: one zero image of the labels' size per instance; only the
+/// pixels inside each instance's silhouette box in the image are written.
+void bop19_into_zeros(const LabelRenderer& renderer, const Intrinsics& camera,
+                      const std::vector<GtInstance>& instances, const RenderedFrame& frame,
+                      const std::vector<float>& measured_mm, double delta_mm,
+                      std::vector<cv::Mat>& masks) {
+  const LabelImage& labels = frame.labels;
+  const int width = labels.width, height = labels.height;
+  RDPN_CHECK(measured_mm.size() == labels.pixel_count()) << "measured depth size";
+  RDPN_CHECK(frame.amodal.size() == instances.size()) << "amodal silhouettes missing";
+  RDPN_CHECK(masks.size() == instances.size()) << "masks";
+  const std::vector<MeshInstance> meshes = renderer.mesh_instances(instances);
+  const float delta = static_cast<float>(delta_mm);
+  std::vector<uint8_t> hidden;  // per pixel of the box: traced alone
+  std::vector<RayHit> alone;    // per pixel of the box: the instance alone (where hidden)
+  std::vector<float> z_model;   // one row of the box: the model depth, mm
+  for (size_t i = 0; i < instances.size(); ++i) {
+    const AmodalSilhouette& amodal = frame.amodal[i];
+    const PixelRect rect = in_image_box(amodal, width, height);
+    if (rect.empty()) continue;
+    // Silhouette pixels where another instance is in front: trace the instance alone there.
+    const bool any_hidden = mark_hidden(amodal, labels, static_cast<uint32_t>(i) + 1, rect, hidden);
+    if (any_hidden) {
+      alone.resize(std::max(alone.size(), hidden.size()));  // trace writes every hidden pixel
+      const FrameScene scene(renderer.caster(), meshes, static_cast<int>(i));
+      scene.trace(camera, rect, alone.data(), hidden.data());
+    }
+    z_model.resize(static_cast<size_t>(rect.width()));
+    for (int v = rect.v0; v < rect.v1; ++v) {
+      const size_t row = static_cast<size_t>(v) * width + static_cast<size_t>(rect.u0);
+      const size_t local = static_cast<size_t>(v - rect.v0) * rect.width();
+      std::copy_n(labels.depth_mm.data() + row, rect.width(), z_model.data());
+      for (int k = 0; any_hidden && k < rect.width(); ++k) {
+        if (hidden[local + k]) z_model[k] = alone[local + k].depth_mm;
+      }
+      bop19_visible_row(camera, rect.u0, v, rect.width(), amodal.mask.ptr<uint8_t>(v) + rect.u0,
+                        z_model.data(), measured_mm.data() + row, delta,
+                        masks[i].ptr<uint8_t>(v) + rect.u0);
+    }
+  }
+}
+
 void write_marker(const fs::path& file) {
   write_file_atomic(file,
                     "rdpn-render labels is writing this scene; a re-run resumes it. Remove this "
@@ -150,31 +224,43 @@ const char* visibility_mode_name(VisibilityMode mode) {
 
 std::vector<float> read_measured_depth(const fs::path& file, double depth_scale, int width,
                                        int height) {
+  std::vector<float> depth;
+  GrayPng png;
+  read_measured_depth(file, depth_scale, width, height, depth, png);
+  return depth;
+}
+
+void read_measured_depth(const fs::path& file, double depth_scale, int width, int height,
+                         std::vector<float>& depth_mm, GrayPng& png) {
   if (!(depth_scale > 0) || !std::isfinite(depth_scale)) {
     throw_input_error(file.string(), "depth_scale", "a positive number",
                       std::to_string(depth_scale));
   }
-  const cv::Mat image = read_image(file);
+  // bop_toolkit: inout.load_depth gives float32, then depth *= depth_scale in float32.
+  const float scale = static_cast<float>(depth_scale);
+  const std::string bytes = read_file(file);
+  if (decode_gray_png(reinterpret_cast<const uint8_t*>(bytes.data()), bytes.size(), png) &&
+      png.bit_depth == 16) {
+    check_depth_size(file, png.width, png.height, width, height);
+    depth_mm.resize(static_cast<size_t>(width) * height);
+    for (int v = 0; v < height; ++v) {
+      big_endian_to_mm(png.row(v), width, scale, depth_mm.data() + static_cast<size_t>(v) * width);
+    }
+    return;
+  }
+  const cv::Mat image = decode_image(file, bytes);  // not a 16-bit grayscale PNG it takes
   if (image.type() != CV_16UC1) {
     throw_input_error(file.string(), "", "a single-channel uint16 depth PNG (BOP)",
                       std::to_string(image.channels()) + " channel(s) of OpenCV depth " +
                           std::to_string(image.depth()));
   }
-  if (image.cols != width || image.rows != height) {
-    throw_input_error(
-        file.string(), "size",
-        std::to_string(width) + " x " + std::to_string(height) + " (the scene's images)",
-        std::to_string(image.cols) + " x " + std::to_string(image.rows));
-  }
-  // bop_toolkit: inout.load_depth gives float32, then depth *= depth_scale in float32.
-  const float scale = static_cast<float>(depth_scale);
-  std::vector<float> depth(static_cast<size_t>(width) * height);
+  check_depth_size(file, image.cols, image.rows, width, height);
+  depth_mm.resize(static_cast<size_t>(width) * height);
   for (int v = 0; v < height; ++v) {
     const uint16_t* row = image.ptr<uint16_t>(v);
-    float* out = depth.data() + static_cast<size_t>(v) * width;
+    float* out = depth_mm.data() + static_cast<size_t>(v) * width;
     for (int u = 0; u < width; ++u) out[u] = static_cast<float>(row[u]) * scale;
   }
-  return depth;
 }
 
 bool depth_is_rendered(const std::vector<float>& measured_mm, const std::vector<float>& rendered_mm,
@@ -215,64 +301,8 @@ void bop19_visible_masks(const LabelRenderer& renderer, const Intrinsics& camera
                          const std::vector<GtInstance>& instances, const RenderedFrame& frame,
                          const std::vector<float>& measured_mm, double delta_mm,
                          std::vector<cv::Mat>& masks) {
-  const LabelImage& labels = frame.labels;
-  const int width = labels.width, height = labels.height;
-  RDPN_CHECK(measured_mm.size() == labels.pixel_count()) << "measured depth size";
-  RDPN_CHECK(frame.amodal.size() == instances.size()) << "amodal silhouettes missing";
-  const std::vector<MeshInstance> meshes = renderer.mesh_instances(instances);
-  const double inv_fx = 1.0 / camera.fx, inv_fy = 1.0 / camera.fy;
-  const float delta = static_cast<float>(delta_mm);
-  masks.resize(instances.size());
-  for (size_t i = 0; i < instances.size(); ++i) {
-    zero_image(masks[i], height, width, CV_8U);
-    const AmodalSilhouette& amodal = frame.amodal[i];
-    const PixelRect rect = in_image_box(amodal, width, height);
-    if (rect.empty()) continue;
-    const uint32_t id = static_cast<uint32_t>(i) + 1;
-    // Silhouette pixels where another instance is in front: trace the instance alone there.
-    const size_t area = static_cast<size_t>(rect.width()) * rect.height();
-    std::vector<uint8_t> hidden(area, 0);
-    bool any_hidden = false;
-    for (int v = rect.v0; v < rect.v1; ++v) {
-      const uint8_t* inside = amodal.mask.ptr<uint8_t>(v);
-      const uint32_t* visible_id = labels.instance.data() + static_cast<size_t>(v) * width;
-      uint8_t* out = hidden.data() + static_cast<size_t>(v - rect.v0) * rect.width();
-      for (int u = rect.u0; u < rect.u1; ++u) {
-        if (inside[u] && visible_id[u] != id) {
-          out[u - rect.u0] = 1;
-          any_hidden = true;
-        }
-      }
-    }
-    std::vector<RayHit> alone_hits;
-    if (any_hidden) {
-      alone_hits.resize(area);
-      const FrameScene alone(renderer.caster(), meshes, static_cast<int>(i));
-      alone.trace(camera, rect, alone_hits.data(), hidden.data());
-    }
-    for (int v = rect.v0; v < rect.v1; ++v) {
-      const uint8_t* inside = amodal.mask.ptr<uint8_t>(v);
-      uint8_t* out = masks[i].ptr<uint8_t>(v);
-      const size_t row = static_cast<size_t>(v) * width;
-      for (int u = rect.u0; u < rect.u1; ++u) {
-        if (!inside[u]) continue;
-        const size_t local = static_cast<size_t>(v - rect.v0) * rect.width() + (u - rect.u0);
-        const float z_model = hidden[local] ? alone_hits[local].depth_mm
-                                            : labels.depth_mm[row + static_cast<size_t>(u)];
-        if (!(z_model > 0)) continue;  // d_model > 0
-        const float z_test = measured_mm[row + static_cast<size_t>(u)];
-        bool visible = z_test == 0;
-        if (!visible) {
-          const float d_model =
-              static_cast<float>(distance_of(u, v, z_model, camera, inv_fx, inv_fy));
-          const float d_test =
-              static_cast<float>(distance_of(u, v, z_test, camera, inv_fx, inv_fy));
-          visible = d_model - d_test <= delta;
-        }
-        if (visible) out[u] = 255;
-      }
-    }
-  }
+  clear_masks(masks, {}, instances.size(), frame.labels.height, frame.labels.width);
+  bop19_into_zeros(renderer, camera, instances, frame, measured_mm, delta_mm, masks);
 }
 
 std::vector<GtInfo> frame_gt_info(const RenderedFrame& frame, const std::vector<cv::Mat>& visible,
@@ -607,8 +637,8 @@ LabelsRunSummary DatasetLabeler::run(Progress* progress) {
     std::vector<float>& measured = owned->measured;
     measured.clear();
     if (scene.has_depth[job.slot]) {
-      measured = read_measured_depth(scene.paths.depth(im_id), camera.depth_scale, scene.width,
-                                     scene.height);
+      read_measured_depth(scene.paths.depth(im_id), camera.depth_scale, scene.width, scene.height,
+                          measured, owned->depth_png);
     }
     bool use_bop19 = false;
     if (!measured.empty()) {
@@ -618,12 +648,12 @@ LabelsRunSummary DatasetLabeler::run(Progress* progress) {
     }
     std::vector<cv::Mat>& visible = owned->visible;
     std::vector<cv::Rect>& visible_box = owned->visible_box;
+    clear_masks(visible, visible_box, static_cast<size_t>(count), frame.labels.height,
+                frame.labels.width);
     if (use_bop19) {
-      bop19_visible_masks(renderer, camera.intrinsics, instances, frame, measured,
-                          options_.visib_delta_mm, visible);
+      bop19_into_zeros(renderer, camera.intrinsics, instances, frame, measured,
+                       options_.visib_delta_mm, visible);
     } else {
-      clear_masks(visible, visible_box, static_cast<size_t>(count), frame.labels.height,
-                  frame.labels.width);
       partition_into_zeros(frame.labels, frame.extent, count, visible);
     }
     // Both masks of an instance are 0 outside its silhouette's box in the image.

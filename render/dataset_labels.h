@@ -57,6 +57,7 @@
 namespace rdpn {
 
 class Progress;
+struct GrayPng;
 
 enum class VisibilityMode {
   kAuto,       // bop19 with measured depth, partition without (see above)
@@ -125,6 +126,11 @@ LabelsRunSummary label_dataset(const LabelsDatasetOptions& options, Progress* pr
 /// Throws rdpn::Error naming the file unless it is a single-channel uint16 image of this size.
 std::vector<float> read_measured_depth(const std::filesystem::path& file, double depth_scale,
                                        int width, int height);
+
+/// read_measured_depth into `depth_mm` (width * height values, row-major; its memory is reused),
+/// with `png` as working memory kept between calls (png_gray.h's decoder takes BOP's PNGs).
+void read_measured_depth(const std::filesystem::path& file, double depth_scale, int width,
+                         int height, std::vector<float>& depth_mm, GrayPng& png);
 
 /// True when `measured_mm` is the label pass's depth quantised by a depth PNG of this scale:
 /// |measured - rendered| <= depth_scale / 2 (plus float rounding) at every pixel, 0 exactly where

@@ -12,6 +12,7 @@
 #include "render/atomic_file.h"
 #include "render/byte_runs.h"
 #include "render/error.h"
+#include "render/png_gray.h"
 
 namespace rdpn {
 namespace fs = std::filesystem;
@@ -35,6 +36,24 @@ std::string describe_mat(const cv::Mat& image) {
       out << "OpenCV depth " << image.depth();
   }
   return out.str();
+}
+
+/// A decoded grayscale PNG as OpenCV's imdecode(IMREAD_UNCHANGED) gives it: CV_8UC1 or
+/// CV_16UC1 (host byte order), width x height.
+cv::Mat gray_png_to_mat(const GrayPng& png) {
+  cv::Mat image(png.height, png.width, png.bit_depth == 8 ? CV_8UC1 : CV_16UC1);
+  for (int v = 0; v < png.height; ++v) {
+    const uint8_t* in = png.row(v);
+    if (png.bit_depth == 8) {
+      std::memcpy(image.ptr<uint8_t>(v), in, static_cast<size_t>(png.width));
+      continue;
+    }
+    uint16_t* out = image.ptr<uint16_t>(v);
+    for (int u = 0; u < png.width; ++u) {
+      out[u] = static_cast<uint16_t>((in[2 * u] << 8) | in[2 * u + 1]);
+    }
+  }
+  return image;
 }
 
 std::string format_depth(double value) {
@@ -331,7 +350,14 @@ void write_mask_png(const fs::path& file, const cv::Mat& mask, const cv::Rect& b
 }
 
 cv::Mat read_image(const fs::path& file) {
-  const std::string bytes = read_file(file);
+  return decode_image(file, read_file(file));
+}
+
+cv::Mat decode_image(const fs::path& file, const std::string& bytes) {
+  GrayPng png;
+  std::string problem;
+  const auto* data = reinterpret_cast<const uint8_t*>(bytes.data());
+  if (decode_gray_png(data, bytes.size(), png, &problem)) return gray_png_to_mat(png);
   cv::Mat image;
   try {
     const cv::Mat buffer(1, static_cast<int>(bytes.size()), CV_8UC1,
@@ -342,7 +368,8 @@ cv::Mat read_image(const fs::path& file) {
   }
   if (image.empty()) {
     throw_input_error(file.string(), "", "an image OpenCV can decode",
-                      std::to_string(bytes.size()) + " bytes it cannot decode");
+                      std::to_string(bytes.size()) + " bytes it cannot decode" +
+                          (problem.empty() ? "" : " (PNG: " + problem + ")"));
   }
   return image;
 }

@@ -28,8 +28,13 @@ void write_image(const std::filesystem::path& file, const cv::Mat& image);
 void write_mask_png(const std::filesystem::path& file, const cv::Mat& mask, const cv::Rect& box);
 
 /// Reads an image unchanged (IMREAD_UNCHANGED); throws rdpn::Error naming the file if missing
-/// or undecodable.
+/// or undecodable. decode_image(file, read_file(file)).
 cv::Mat read_image(const std::filesystem::path& file);
+
+/// The image of a file's bytes as OpenCV's imdecode(IMREAD_UNCHANGED) gives it: grayscale 8- and
+/// 16-bit PNGs through png_gray.h's decoder (the same pixels, faster), anything else through
+/// OpenCV. Throws rdpn::Error naming `file` (where the bytes came from) if undecodable.
+cv::Mat decode_image(const std::filesystem::path& file, const std::string& bytes);
 
 /// Reads a BOP depth PNG into mm (value * depth_scale); throws rdpn::Error naming the file unless
 /// it is single-channel uint16 of the expected size.

@@ -10,7 +10,7 @@ PACKAGES=(
   build-essential cmake pkg-config ccache git python3
   libembree-dev libassimp-dev libopencv-dev libopenexr-dev libeigen3-dev
   nlohmann-json3-dev libtbb-dev libyaml-cpp-dev libcli11-dev libbullet-dev libnanoflann-dev
-  libgtest-dev libgmock-dev zlib1g-dev
+  libgtest-dev libgmock-dev zlib1g-dev libdeflate-dev
   libtorch-dev libopenblas0-pthread
 )
 

@@ -34,6 +34,7 @@
 #include "render/label_file.h"
 #include "render/label_renderer.h"
 #include "render/object_db.h"
+#include "render/png_gray.h"
 
 namespace fs = std::filesystem;
 
@@ -265,6 +266,30 @@ int main(int argc, char** argv) {
       rdpn::write_image(paths.depth(im_id),
                         rdpn::depth_to_png16(depth, 640, 480, camera.depth_scale, "bench"));
     }
+    // Reading them, one thread: as the run does (png_gray.h), and OpenCV's decoder before.
+    tbb::global_control single(tbb::global_control::max_allowed_parallelism, 1);
+    std::vector<float> measured;
+    rdpn::GrayPng png;
+    double read = 0, read_cv = 0;
+    for (const auto& [im_id, frame_gt] : gt) {
+      const fs::path file = rdpn::ScenePaths{scene}.depth(im_id);
+      const double scale = cameras.at(im_id).depth_scale;
+      double t = thread_cpu_ms();
+      rdpn::read_measured_depth(file, scale, 640, 480, measured, png);
+      read += thread_cpu_ms() - t;
+      t = thread_cpu_ms();
+      const cv::Mat image = cv::imread(file.string(), cv::IMREAD_UNCHANGED);
+      for (int v = 0; v < image.rows; ++v) {
+        for (int u = 0; u < image.cols; ++u) {
+          measured[static_cast<size_t>(v) * 640 + u] =
+              static_cast<float>(image.at<uint16_t>(v, u)) * static_cast<float>(scale);
+        }
+      }
+      read_cv += thread_cpu_ms() - t;
+    }
+    std::printf(
+        "  depth PNG -> mm, one thread: %.2f CPU ms/image (OpenCV imread + convert: %.2f)\n",
+        read / gt.size(), read_cv / gt.size());
   }
   time_runs(true);
   fs::remove_all(work);

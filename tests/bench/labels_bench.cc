@@ -5,6 +5,8 @@
 //   - images per second of whole runs (DatasetLabeler, `threads` worker threads), median over
 //     rounds: without depth (instance-id partition), and with depth PNGs made from the rendered
 //     depth plus a 1 mm step pattern (so that the bop19 rule applies and the PNGs are decoded);
+//     and the same without the run's one-off BVH build (a LabelRenderer built alone just after,
+//     its wall time subtracted): the rate of runs over many more than these 100 images;
 //   - CPU milliseconds per image of each part on one thread (thread CPU time, so that other load
 //     on the machine counts less; the label pass with new buffers per frame, render, and into
 //     reused ones, render_into, as the run does it), with the encoders used before for comparison:
@@ -217,8 +219,11 @@ int main(int argc, char** argv) {
 
   // --- whole runs -----------------------------------------------------------------------------
   tbb::global_control limit(tbb::global_control::max_allowed_parallelism, threads);
+  // The run builds its LabelRenderer (one Embree BVH per model, a fixed cost whatever the number
+  // of images): timed alone here, so that the steady rate of long runs can be shown beside it.
+  const rdpn::ObjectDb bvh_db = rdpn::ObjectDb::load(lmo / "models", 32);
   auto time_runs = [&](bool with_depth) {
-    std::vector<double> rates, rates_total, cpu_ms;
+    std::vector<double> rates, rates_total, cpu_ms, rates_steady, build_ms;
     int64_t bop19 = 0;
     for (int round = 0; round < rounds; ++round) {
       remove_outputs(scene);
@@ -229,10 +234,16 @@ int main(int argc, char** argv) {
       const rdpn::LabelsRunSummary summary = labeler.run();
       const double cpu = process_cpu_ms() - cpu_start;
       const auto done = std::chrono::steady_clock::now();
+      const auto build_start = std::chrono::steady_clock::now();  // after the run: no effect on it
+      { const rdpn::LabelRenderer renderer(bvh_db); }
+      const double build_s =
+          std::chrono::duration<double>(std::chrono::steady_clock::now() - build_start).count();
       const double n = static_cast<double>(summary.images_written);
       rates.push_back(n / std::chrono::duration<double>(done - ready).count());
       rates_total.push_back(n / std::chrono::duration<double>(done - start).count());
       cpu_ms.push_back(cpu / n);
+      build_ms.push_back(1000 * build_s);
+      rates_steady.push_back(n / (std::chrono::duration<double>(done - ready).count() - build_s));
       bop19 = summary.images_bop19;
     }
     std::printf(
@@ -240,6 +251,8 @@ int main(int argc, char** argv) {
         "(%3lld bop19)\n",
         with_depth ? "with depth PNGs" : "without depth", median(rates), median(rates_total),
         median(cpu_ms), static_cast<long long>(bop19));
+    std::printf("  %-16s %6.1f images/s without the run's one-off BVH build (%.0f ms wall)\n", "",
+                median(rates_steady), median(build_ms));
   };
   std::printf("\nwhole runs, %d threads, median of %d rounds (load average %.1f):\n", threads,
               rounds, load_average());

@@ -87,11 +87,11 @@ Pose dense_pose(const Pose& head, const CropPrediction& prediction, const cv::Ma
                 const cv::Mat& cam_xyz_2m, const metrics::ModelPoints* model, double diameter_mm,
                 const DenseFitOptions& options) {
   std::vector<Pose> candidates;
-  const PointPairs pairs = dense_pairs(prediction, cam_xyz_m, options.mask_threshold);
-  RansacOptions ransac = options.ransac;
-  ransac.inlier_mm = options.inlier_fraction * diameter_mm;
   if (options.source == PoseSource::kFit) {
-    for (const RansacFit& fit : fit_rigid_ransac(pairs, ransac))
+    RansacOptions ransac = options.ransac;
+    ransac.inlier_mm = options.inlier_fraction * diameter_mm;
+    for (const RansacFit& fit :
+         fit_rigid_ransac(dense_pairs(prediction, cam_xyz_m, options.mask_threshold), ransac))
       candidates.push_back(fit.cam_from_obj);
   }
   candidates.push_back(head);

@@ -92,11 +92,6 @@ RansacFit refit_on_inliers(const PointPairs& pairs, Pose pose, const RansacOptio
   return RansacFit{pose, static_cast<int>(inliers.size())};
 }
 
-double rotation_angle_deg(const Eigen::Matrix3d& a, const Eigen::Matrix3d& b) {
-  const double c = std::clamp(((a.transpose() * b).trace() - 1.0) / 2.0, -1.0, 1.0);
-  return std::acos(c) * 180.0 / M_PI;
-}
-
 }  // namespace
 
 std::vector<RansacFit> fit_rigid_ransac(const PointPairs& pairs, const RansacOptions& options) {
@@ -120,7 +115,7 @@ std::vector<RansacFit> fit_rigid_ransac(const PointPairs& pairs, const RansacOpt
     // Distinct before the refit (cheap) and after it (refits can converge to the same pose).
     const auto distinct = [&](const Pose& p) {
       return std::all_of(fits.begin(), fits.end(), [&](const RansacFit& f) {
-        return rotation_angle_deg(f.cam_from_obj.R, p.R) > options.distinct_deg;
+        return metrics::rotation_error_deg(f.cam_from_obj.R, p.R) > options.distinct_deg;
       });
     };
     if (!distinct(pose)) continue;

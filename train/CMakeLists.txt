@@ -2,13 +2,14 @@
 find_package(Torch REQUIRED)
 find_package(Threads REQUIRED)
 
-# Evaluation metrics, rigid fits (rigid_fit.h) and result files: plain C++ (Eigen, nanoflann, OpenCV, rdpn_render), no
+# Evaluation metrics, rigid fits (rigid_fit.h, fit_score.h) and result files: plain C++ (Eigen, nanoflann, OpenCV, rdpn_render), no
 # LibTorch, so that they compile fast and their tests stay light.
 add_library(rdpn_metrics
   metrics/accuracy.cc
   metrics/pose_error.cc
   metrics/symmetry.cc
   metrics/vsd.cc
+  fit_score.cc
   rigid_fit.cc
 )
 target_include_directories(rdpn_metrics PUBLIC ${PROJECT_SOURCE_DIR})

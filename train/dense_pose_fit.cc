@@ -3,7 +3,11 @@
 #include <algorithm>
 #include <cstring>
 
+#include <Eigen/Geometry>
+#include <cmath>
+
 #include "render/error.h"
+#include "render/random.h"
 
 namespace rdpn::train {
 
@@ -67,61 +71,106 @@ PointPairs dense_pairs(const CropPrediction& p, const cv::Mat& cam_xyz_m, double
   return pairs;
 }
 
-// Camera points of a finer map (an integer multiple of the mask's size) inside the mask.
-std::vector<Eigen::Vector3d> masked_points(const cv::Mat& mask_prob, const cv::Mat& cam_xyz,
-                                           double threshold) {
+// Camera points (and colours, when `bgr` is given) of a finer map than the mask (an integer
+// multiple of its size) inside the mask.
+ObservedPoints masked_points(const cv::Mat& mask_prob, const cv::Mat& cam_xyz, const cv::Mat& bgr,
+                             double threshold) {
   RDPN_CHECK(cam_xyz.rows % mask_prob.rows == 0) << cam_xyz.rows << " vs " << mask_prob.rows;
+  RDPN_CHECK(bgr.empty() || (bgr.size() == cam_xyz.size() && bgr.type() == CV_8UC3))
+      << "colour map " << bgr.cols << " x " << bgr.rows << " type " << bgr.type();
   const int f = cam_xyz.rows / mask_prob.rows;
-  std::vector<Eigen::Vector3d> points;
+  ObservedPoints points;
   for (int v = 0; v < cam_xyz.rows; ++v)
     for (int u = 0; u < cam_xyz.cols; ++u) {
       const cv::Vec3f& cam = cam_xyz.at<cv::Vec3f>(v, u);
-      if (cam[2] > 0 && mask_prob.at<float>(v / f, u / f) > threshold) points.push_back(vec(cam));
+      if (cam[2] <= 0 || mask_prob.at<float>(v / f, u / f) <= threshold) continue;
+      points.cam_mm.push_back(vec(cam));
+      if (bgr.empty()) continue;
+      const cv::Vec3b& c = bgr.at<cv::Vec3b>(v, u);
+      points.rgb.emplace_back(c[2] / 255.f, c[1] / 255.f, c[0] / 255.f);
     }
   return points;
 }
 
+// `count` rotations spread over SO(3) (uniform quaternions from a fixed seed), each placing the
+// model's centroid behind the centroid of the observed points by a quarter of its diameter along
+// the viewing ray: ICP starts that do not depend on the network.
+std::vector<Pose> spread_poses(int count, const ObservedPoints& observed,
+                               const metrics::ModelPoints& model, double diameter_mm) {
+  std::vector<Pose> poses;
+  if (observed.size() == 0) return poses;
+  Eigen::Vector3d seen = Eigen::Vector3d::Zero(), centre = Eigen::Vector3d::Zero();
+  for (const Eigen::Vector3d& p : observed.cam_mm) seen += p;
+  seen /= static_cast<double>(observed.size());
+  for (const Eigen::Vector3d& p : model.points()) centre += p;
+  centre /= static_cast<double>(model.size());
+  const Eigen::Vector3d target = seen + seen.normalized() * (diameter_mm / 4);
+  Rng rng(7, 0);
+  for (int i = 0; i < count; ++i) {
+    // Shoemake's uniform random quaternion.
+    const double u1 = rng.uniform(), u2 = 2 * M_PI * rng.uniform(), u3 = 2 * M_PI * rng.uniform();
+    const Eigen::Quaterniond q(std::sqrt(u1) * std::cos(u3), std::sqrt(1 - u1) * std::sin(u2),
+                               std::sqrt(1 - u1) * std::cos(u2), std::sqrt(u1) * std::sin(u3));
+    Pose pose;
+    pose.R = q.normalized().toRotationMatrix();
+    pose.t_mm = target - pose.R * centre;
+    poses.push_back(pose);
+  }
+  return poses;
+}
+
 }  // namespace
 
-Pose dense_pose(const Pose& head, const CropPrediction& prediction, const cv::Mat& cam_xyz_m,
-                const cv::Mat& cam_xyz_2m, const metrics::ModelPoints* model, double diameter_mm,
+Pose dense_pose(const Pose& head, const CropPrediction& prediction,
+                const CropObservation& observation, const FitModel& model,
                 const DenseFitOptions& options) {
   std::vector<Pose> candidates;
   if (options.source == PoseSource::kFit) {
     RansacOptions ransac = options.ransac;
-    ransac.inlier_mm = options.inlier_fraction * diameter_mm;
-    for (const RansacFit& fit :
-         fit_rigid_ransac(dense_pairs(prediction, cam_xyz_m, options.mask_threshold), ransac))
+    ransac.inlier_mm = options.inlier_fraction * model.diameter_mm;
+    for (const RansacFit& fit : fit_rigid_ransac(
+             dense_pairs(prediction, observation.cam_xyz_m, options.mask_threshold), ransac))
       candidates.push_back(fit.cam_from_obj);
   }
   candidates.push_back(head);
   if (!options.icp) return candidates.front();  // the best fit, or the head when none
-  // ICP from every candidate, in two rounds: a short ICP on a subsample of the depth points
-  // ranks them, and the full ICP refines the best few. The pose that explains the most depth
-  // points wins (the first on ties: fits before the head, better fits first). Measured on LM-O
-  // driller and left out: adding to this score the share of predicted correspondences a pose
-  // agrees with (worse), or a penalty on model points in front of the measured depth (no change).
-  RDPN_CHECK(model != nullptr) << "ICP needs the model points";
-  const std::vector<Eigen::Vector3d> observed =
-      masked_points(prediction.mask_prob, cam_xyz_2m, options.mask_threshold);
-  std::vector<Eigen::Vector3d> subsample;
-  const size_t stride = std::max<size_t>(1, observed.size() / std::max(1, options.screen_points));
-  for (size_t i = 0; i < observed.size(); i += stride) subsample.push_back(observed[i]);
+  // ICP in two rounds: a short ICP on a subsample of the depth points from every candidate (the
+  // network's, then the spread starts with their wider ICP) ranks them, and the full ICP refines
+  // the best few. The pose that explains the most depth points (fit_score.h: on the model and of
+  // its colour) wins, the first on ties (fits before the head, better fits first, the network's
+  // before the spread starts). Measured on LM-O driller and left out: adding to this score the
+  // share of predicted correspondences a pose agrees with (worse); a penalty on model points in
+  // front of the measured depth, and ranking by the projected agreement of model and depth
+  // (no gain at 0.1 d); extra starts turned 180 deg about the model's principal axes (no gain).
+  RDPN_CHECK(model.points != nullptr) << "ICP needs the model points";
+  const ObservedPoints observed = masked_points(prediction.mask_prob, observation.cam_xyz_2m,
+                                                observation.bgr_2m, options.mask_threshold);
+  const ObservedPoints subsample =
+      observed.every(std::max<size_t>(1, observed.size() / std::max(1, options.screen_points)));
+  const ScoredModel scored{model.points, model.rgb};
+  const ExplainOptions screen_explain{options.screen_icp.end_mm, options.colour_tolerance};
+  const ExplainOptions explain{options.icp_options.end_mm, options.colour_tolerance};
   std::vector<std::pair<double, Pose>> screened;
-  for (const Pose& start : candidates) {
-    const IcpResult r = refine_icp(*model, subsample, start, options.screen_icp);
-    screened.emplace_back(r.inlier_fraction, r.cam_from_obj);
-  }
+  const auto screen = [&](const Pose& start, const IcpOptions& icp) {
+    const Pose pose = refine_icp(*model.points, subsample.cam_mm, start, icp).cam_from_obj;
+    screened.emplace_back(explained_share(scored, subsample, pose, screen_explain), pose);
+  };
+  for (const Pose& start : candidates) screen(start, options.screen_icp);
+  for (const Pose& start :
+       spread_poses(options.spread_starts, observed, *model.points, model.diameter_mm))
+    screen(start, options.spread_icp);
   std::stable_sort(screened.begin(), screened.end(),
                    [](const auto& l, const auto& r) { return l.first > r.first; });
   screened.resize(std::min(screened.size(), static_cast<size_t>(std::max(1, options.finalists))));
   Pose best = candidates.front();
   double best_score = -1;
   for (const auto& [screen_score, start] : screened) {
-    const IcpResult refined = refine_icp(*model, observed, start, options.icp_options);
-    if (refined.inlier_fraction > best_score) {
-      best = refined.cam_from_obj;
-      best_score = refined.inlier_fraction;
+    const Pose pose =
+        refine_icp(*model.points, observed.cam_mm, start, options.icp_options).cam_from_obj;
+    const double score = explained_share(scored, observed, pose, explain);
+    if (score > best_score) {
+      best = pose;
+      best_score = score;
     }
   }
   return best;

@@ -160,11 +160,18 @@ Pose NetworkEstimator::fit_to_depth(const RgbdImage& image, const PoseRequest& r
   const int m = config_.model.output_size();
   const CropBox box = crop_box_from_bbox(request.bbox_xywh.data(), image.k.width, image.k.height,
                                          sample_options_.zoom, nullptr);
-  const auto model = model_points_.find(request.obj_id);
-  return dense_pose(head, prediction, crop_camera_xyz(image.depth_mm, image.k, box, m),
-                    crop_camera_xyz(image.depth_mm, image.k, box, 2 * m),
-                    model == model_points_.end() ? nullptr : &model->second,
-                    db_.at(request.obj_id).info.diameter_mm, options_.dense_fit);
+  CropObservation observation;
+  observation.cam_xyz_m = crop_camera_xyz(image.depth_mm, image.k, box, m);
+  observation.cam_xyz_2m = crop_camera_xyz(image.depth_mm, image.k, box, 2 * m);
+  if (options_.dense_fit.icp && !image.bgr.empty() && image.bgr.type() == CV_8UC3)
+    observation.bgr_2m = warp_nearest(image.bgr, crop_affine(box, 2 * m), 2 * m);
+  const ObjectModel& object = db_.at(request.obj_id);
+  FitModel model;
+  const auto points = model_points_.find(request.obj_id);
+  if (points != model_points_.end()) model.points = &points->second;
+  model.rgb = &object.mesh.colors;
+  model.diameter_mm = object.info.diameter_mm;
+  return dense_pose(head, prediction, observation, model, options_.dense_fit);
 }
 
 }  // namespace rdpn::train

@@ -3,6 +3,7 @@
 add_executable(rdpn_eval_tests
   metrics_test.cc
   report_test.cc
+  fit_score_test.cc
   rigid_fit_test.cc
   ../render/test_meshes.cc
   ../render/test_paths.cc
@@ -18,6 +19,7 @@ gtest_discover_tests(rdpn_eval_tests DISCOVERY_TIMEOUT 60)
 find_package(Torch REQUIRED)
 
 add_executable(rdpn_train_tests
+  dense_pose_fit_test.cc
   eval_test.cc
   geometry_test.cc
   losses_test.cc

@@ -127,6 +127,30 @@ int run_presets() {
   return EXIT_SUCCESS;
 }
 
+// --pose, --icp and the depth fit's settings, the same for eval and infer.
+void add_pose_options(CLI::App* app, std::string& pose, rdpn::train::DenseFitOptions& fit) {
+  app->add_option("--pose", pose,
+                  "head: the network's pose head (default); fit: RANSAC 3D-3D fit of the "
+                  "predicted object coordinates to the depth in the predicted mask");
+  app->add_flag("--icp", fit.icp,
+                "refine the pose by ICP of the model against the depth in the mask");
+  app->add_option("--fit-inlier", fit.inlier_fraction,
+                  "fit: RANSAC inlier distance / model diameter (default 0.15)");
+  app->add_option("--fit-iterations", fit.ransac.iterations,
+                  "fit: RANSAC minimal sets tried (default 1000)");
+  app->add_option("--fit-hypotheses", fit.ransac.hypotheses,
+                  "fit + icp: distinct RANSAC hypotheses refined by ICP (default 48)");
+  app->add_option("--icp-starts", fit.spread_starts,
+                  "icp: also start from N rotations spread over SO(3) (default 64)");
+  app->add_option("--icp-finalists", fit.finalists,
+                  "icp: screened poses refined by the full ICP (default 3)");
+  app->add_option(
+      "--icp-colour", fit.colour_tolerance,
+      "icp: a depth point counts for a pose when its colour matches the model's "
+      "within this in every channel (0-1, times a brightness gain; 0: depth only; default "
+      "0.2)");
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -174,18 +198,7 @@ int main(int argc, char** argv) {
   eval->add_option("--batch", eval_args.batch, "crops per forward pass (default 8)");
   eval->add_option("--device", eval_args.device, "cpu or cuda");
   eval->add_flag("--quiet", eval_args.quiet, "no progress bar");
-  const char* pose_help =
-      "head: the network's pose head (default); fit: RANSAC 3D-3D fit of the predicted object "
-      "coordinates to the depth in the predicted mask";
-  const char* icp_help = "refine the pose by ICP of the model against the depth in the mask";
-  eval->add_option("--pose", eval_args.pose, pose_help);
-  eval->add_flag("--icp", eval_args.dense_fit.icp, icp_help);
-  eval->add_option("--fit-inlier", eval_args.dense_fit.inlier_fraction,
-                   "fit: RANSAC inlier distance / model diameter (default 0.15)");
-  eval->add_option("--fit-iterations", eval_args.dense_fit.ransac.iterations,
-                   "fit: RANSAC minimal sets tried (default 1000)");
-  eval->add_option("--fit-hypotheses", eval_args.dense_fit.ransac.hypotheses,
-                   "fit + icp: distinct RANSAC hypotheses refined by ICP (default 48)");
+  add_pose_options(eval, eval_args.pose, eval_args.dense_fit);
 
   rdpn::train::InferOptions infer_options;
   std::string infer_checkpoint;
@@ -203,8 +216,7 @@ int main(int argc, char** argv) {
   infer->add_option("--threads", infer_threads, "LibTorch threads (default 2)");
   std::string infer_pose = "head";
   rdpn::train::DenseFitOptions infer_fit;
-  infer->add_option("--pose", infer_pose, pose_help);
-  infer->add_flag("--icp", infer_fit.icp, icp_help);
+  add_pose_options(infer, infer_pose, infer_fit);
 
   CLI::App* presets = app.add_subcommand("presets", "parameters and FLOPs of the presets");
   CLI11_PARSE(app, argc, argv);

@@ -1,0 +1,88 @@
+// The depth fit's ICP stage (train/dense_pose_fit.h) on a scene with a known answer: an
+// asymmetric object seen by a pinhole camera, the network's only guess (the pose head's) turned
+// 180 degrees. ICP from that guess stays in its wrong basin; the starts spread over SO(3) and
+// the score over the observed depth find the true pose.
+#include "train/dense_pose_fit.h"
+
+#include <gtest/gtest.h>
+
+#include <Eigen/Geometry>
+#include <cmath>
+
+#include "render/random.h"
+#include "train/metrics/pose_error.h"
+
+namespace rdpn::train {
+namespace {
+
+// Points on the surface of two boxes (object frame, mm): a slab 120 x 60 x 30 and a block
+// 30 x 30 x 25 on one corner of its top.
+std::vector<Eigen::Vector3d> two_box_surface(int n) {
+  Rng rng(5, 0);
+  const Eigen::Vector3d lo[2] = {{-60, -30, -15}, {30, -30, 15}},
+                        hi[2] = {{60, 30, 15}, {60, 0, 40}};
+  std::vector<Eigen::Vector3d> points;
+  for (int i = 0; i < n; ++i) {
+    const int box = rng.uniform() < 0.8 ? 0 : 1, axis = rng.uniform_int(0, 2);
+    Eigen::Vector3d p;
+    for (int c = 0; c < 3; ++c) p[c] = rng.uniform(lo[box][c], hi[box][c]);
+    p[axis] = rng.uniform() < 0.5 ? lo[box][axis] : hi[box][axis];
+    points.push_back(p);
+  }
+  return points;
+}
+
+// The camera points a depth sensor at `size` x `size` (focal `f`, centred) sees of the points
+// at `pose`: the nearest point per pixel (a z-buffer), zeros elsewhere.
+cv::Mat observe(const std::vector<Eigen::Vector3d>& points, const Pose& pose, int size, double f) {
+  cv::Mat xyz(size, size, CV_32FC3, cv::Scalar(0, 0, 0));
+  for (const Eigen::Vector3d& p : points) {
+    const Eigen::Vector3d c = pose.apply(p);
+    const int u = static_cast<int>(std::lround(f * c.x() / c.z() + (size - 1) / 2.0));
+    const int v = static_cast<int>(std::lround(f * c.y() / c.z() + (size - 1) / 2.0));
+    if (u < 0 || v < 0 || u >= size || v >= size) continue;
+    cv::Vec3f& seen = xyz.at<cv::Vec3f>(v, u);
+    if (seen[2] == 0 || c.z() < seen[2]) seen = cv::Vec3f(c.x(), c.y(), c.z());
+  }
+  return xyz;
+}
+
+TEST(DensePose, SpreadStartsRecoverAPoseTheHeadMissedBy180Degrees) {
+  const std::vector<Eigen::Vector3d> surface = two_box_surface(40000);
+  const metrics::ModelPoints model(surface);
+  Pose gt;
+  gt.R = Eigen::AngleAxisd(0.5, Eigen::Vector3d(0.3, 0.8, -0.2).normalized()).toRotationMatrix();
+  gt.t_mm = {10, -5, 600};
+  Pose head = gt;  // turned 180 deg about the object's x axis: the block ends up underneath
+  head.R = gt.R * Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitX()).toRotationMatrix();
+
+  const int m = 32;
+  CropObservation observation;
+  observation.cam_xyz_2m = observe(surface, gt, 2 * m, 250.0);
+  observation.cam_xyz_m = cv::Mat(m, m, CV_32FC3, cv::Scalar(0, 0, 0));  // RANSAC is not used
+  CropPrediction prediction;
+  prediction.mask_prob = cv::Mat(m, m, CV_32F, cv::Scalar(1));
+  prediction.obj_xyz_mm = cv::Mat(m, m, CV_32FC3, cv::Scalar(0, 0, 0));
+  FitModel fit_model;
+  fit_model.points = &model;
+  fit_model.diameter_mm = 150;
+
+  DenseFitOptions options;
+  options.source = PoseSource::kHead;
+  options.icp = true;
+  options.spread_starts = 0;
+  const Pose from_head = dense_pose(head, prediction, observation, fit_model, options);
+  EXPECT_GT(metrics::rotation_error_deg(from_head.R, gt.R), 90.0);
+
+  options.spread_starts = 64;
+  const Pose spread = dense_pose(head, prediction, observation, fit_model, options);
+  EXPECT_LT(metrics::rotation_error_deg(spread.R, gt.R), 2.0);
+  EXPECT_LT((spread.t_mm - gt.t_mm).norm(), 2.0);
+  // Deterministic: the same pose again.
+  const Pose again = dense_pose(head, prediction, observation, fit_model, options);
+  EXPECT_EQ(again.R, spread.R);
+  EXPECT_EQ(again.t_mm, spread.t_mm);
+}
+
+}  // namespace
+}  // namespace rdpn::train

@@ -152,7 +152,7 @@ Pose dense_pose(const Pose& head, const CropPrediction& prediction,
   const ExplainOptions explain{options.icp_options.end_mm, options.colour_tolerance};
   std::vector<std::pair<double, Pose>> screened;
   const auto screen = [&](const Pose& start, const IcpOptions& icp) {
-    const Pose pose = refine_icp(*model.points, subsample.cam_mm, start, icp).cam_from_obj;
+    const Pose pose = refine_icp(*model.points, subsample.cam_mm, start, icp);
     screened.emplace_back(explained_share(scored, subsample, pose, screen_explain), pose);
   };
   for (const Pose& start : candidates) screen(start, options.screen_icp);
@@ -165,8 +165,7 @@ Pose dense_pose(const Pose& head, const CropPrediction& prediction,
   Pose best = candidates.front();
   double best_score = -1;
   for (const auto& [screen_score, start] : screened) {
-    const Pose pose =
-        refine_icp(*model.points, observed.cam_mm, start, options.icp_options).cam_from_obj;
+    const Pose pose = refine_icp(*model.points, observed.cam_mm, start, options.icp_options);
     const double score = explained_share(scored, observed, pose, explain);
     if (score > best_score) {
       best = pose;

@@ -125,27 +125,9 @@ std::vector<RansacFit> fit_rigid_ransac(const PointPairs& pairs, const RansacOpt
   return fits;
 }
 
-namespace {
-
-// Share of `observed` (camera frame) within `distance_mm` of the model at `pose`.
-double inlier_share(const metrics::ModelPoints& model, const std::vector<Eigen::Vector3d>& observed,
-                    const Pose& pose, double distance_mm) {
-  if (observed.empty()) return 0;
-  const Pose obj_from_cam = pose.inverse();
-  size_t inliers = 0;
-  for (const Eigen::Vector3d& p : observed) {
-    const Eigen::Vector3d in_obj = obj_from_cam.apply(p);
-    inliers +=
-        (model.points()[model.nearest(in_obj)] - in_obj).squaredNorm() < distance_mm * distance_mm;
-  }
-  return static_cast<double>(inliers) / static_cast<double>(observed.size());
-}
-
-}  // namespace
-
-IcpResult refine_icp(const metrics::ModelPoints& model,
-                     const std::vector<Eigen::Vector3d>& observed_cam_mm, const Pose& init,
-                     const IcpOptions& options) {
+Pose refine_icp(const metrics::ModelPoints& model,
+                const std::vector<Eigen::Vector3d>& observed_cam_mm, const Pose& init,
+                const IcpOptions& options) {
   Pose pose = init;
   const int iterations = std::max(1, options.iterations);
   const double shrink =
@@ -163,7 +145,7 @@ IcpResult refine_icp(const metrics::ModelPoints& model,
     if (!refit) break;
     pose = *refit;
   }
-  return {pose, inlier_share(model, observed_cam_mm, pose, options.end_mm)};
+  return pose;
 }
 
 }  // namespace rdpn::train

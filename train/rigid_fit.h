@@ -4,7 +4,8 @@
 // refining a pose against the depth:
 //   fit_rigid         least squares over pairs (Kabsch / Umeyama without scale);
 //   fit_rigid_ransac  the same, robust to wrong pairs (minimal sets of 3, a deterministic seed);
-//   refine_icp        trimmed point-to-point ICP of model points against observed points.
+//   refine_icp        trimmed point-to-point ICP of model points against observed points
+//                     (how well the result explains them: fit_score.h).
 // Every pose maps model to camera (X_cam = R X_obj + t, render/pose.h); lengths in mm.
 // Plain Eigen and nanoflann (no LibTorch); deterministic for the same inputs and seed.
 #include <Eigen/Core>
@@ -61,17 +62,12 @@ struct IcpOptions {
   double end_mm = 6.0;     // ...shrinks geometrically to this one at the last
 };
 
-struct IcpResult {
-  Pose cam_from_obj;
-  double inlier_fraction = 0;  // of the observed points within end_mm of the model at the end
-};
-
 /// Trimmed point-to-point ICP: each observed point (camera frame) is paired with its nearest
 /// model point (by the model's k-d tree, in the object frame of the current pose), pairs farther
 /// than the iteration's distance are dropped, and the pose is refitted. Stops early, keeping the
 /// last pose, when an iteration keeps fewer than 3 pairs.
-IcpResult refine_icp(const metrics::ModelPoints& model,
-                     const std::vector<Eigen::Vector3d>& observed_cam_mm, const Pose& init,
-                     const IcpOptions& options);
+Pose refine_icp(const metrics::ModelPoints& model,
+                const std::vector<Eigen::Vector3d>& observed_cam_mm, const Pose& init,
+                const IcpOptions& options);
 
 }  // namespace rdpn::train

@@ -131,14 +131,13 @@ TEST(RefineIcp, ConvergesFromTwelveDegreesAndFifteenMillimetres) {
   start.t_mm += Eigen::Vector3d(10, -8, 8);
   IcpOptions options;
   options.iterations = 40;
-  const IcpResult r = refine_icp(model, observed, start, options);
-  EXPECT_LT(angle_deg(r.cam_from_obj.R, gt.R), 0.05);
-  EXPECT_LT((r.cam_from_obj.t_mm - gt.t_mm).norm(), 0.05);
-  EXPECT_GT(r.inlier_fraction, 0.999);
+  const Pose r = refine_icp(model, observed, start, options);
+  EXPECT_LT(angle_deg(r.R, gt.R), 0.05);
+  EXPECT_LT((r.t_mm - gt.t_mm).norm(), 0.05);
   // No observed points: the start comes back.
-  const IcpResult none = refine_icp(model, {}, start, options);
-  EXPECT_EQ(none.cam_from_obj.R, start.R);
-  EXPECT_EQ(none.inlier_fraction, 0.0);
+  const Pose none = refine_icp(model, {}, start, options);
+  EXPECT_EQ(none.R, start.R);
+  EXPECT_EQ(none.t_mm, start.t_mm);
 }
 
 }  // namespace

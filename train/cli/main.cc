@@ -140,6 +140,9 @@ void add_pose_options(CLI::App* app, std::string& pose, rdpn::train::DenseFitOpt
                   "fit: RANSAC minimal sets tried (default 1000)");
   app->add_option("--fit-hypotheses", fit.ransac.hypotheses,
                   "fit + icp: distinct RANSAC hypotheses refined by ICP (default 48)");
+  app->add_option("--fit-mask", fit.mask_threshold,
+                  "fit, icp: a pixel is the object's where the mask probability is over this "
+                  "(default 0.5)");
   app->add_option("--icp-starts", fit.spread_starts,
                   "icp: also start from N rotations spread over SO(3) (default 64)");
   app->add_option("--icp-finalists", fit.finalists,

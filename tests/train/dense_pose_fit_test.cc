@@ -9,28 +9,11 @@
 #include <Eigen/Geometry>
 #include <cmath>
 
-#include "render/random.h"
+#include "tests/train/test_surfaces.h"
 #include "train/metrics/pose_error.h"
 
 namespace rdpn::train {
 namespace {
-
-// Points on the surface of two boxes (object frame, mm): a slab 120 x 60 x 30 and a block
-// 30 x 30 x 25 on one corner of its top.
-std::vector<Eigen::Vector3d> two_box_surface(int n) {
-  Rng rng(5, 0);
-  const Eigen::Vector3d lo[2] = {{-60, -30, -15}, {30, -30, 15}},
-                        hi[2] = {{60, 30, 15}, {60, 0, 40}};
-  std::vector<Eigen::Vector3d> points;
-  for (int i = 0; i < n; ++i) {
-    const int box = rng.uniform() < 0.8 ? 0 : 1, axis = rng.uniform_int(0, 2);
-    Eigen::Vector3d p;
-    for (int c = 0; c < 3; ++c) p[c] = rng.uniform(lo[box][c], hi[box][c]);
-    p[axis] = rng.uniform() < 0.5 ? lo[box][axis] : hi[box][axis];
-    points.push_back(p);
-  }
-  return points;
-}
 
 // The camera points a depth sensor at `size` x `size` (focal `f`, centred) sees of the points
 // at `pose`: the nearest point per pixel (a z-buffer), zeros elsewhere.
@@ -48,7 +31,7 @@ cv::Mat observe(const std::vector<Eigen::Vector3d>& points, const Pose& pose, in
 }
 
 TEST(DensePose, SpreadStartsRecoverAPoseTheHeadMissedBy180Degrees) {
-  const std::vector<Eigen::Vector3d> surface = two_box_surface(40000);
+  const std::vector<Eigen::Vector3d> surface = two_box_surface(40000, 5);
   const metrics::ModelPoints model(surface);
   Pose gt;
   gt.R = Eigen::AngleAxisd(0.5, Eigen::Vector3d(0.3, 0.8, -0.2).normalized()).toRotationMatrix();

@@ -7,6 +7,7 @@
 #include <Eigen/Geometry>
 
 #include "render/random.h"
+#include "tests/train/test_surfaces.h"
 #include "train/metrics/pose_error.h"
 
 namespace rdpn::train {
@@ -33,24 +34,6 @@ std::vector<Eigen::Vector3d> asymmetric_cloud(int n, uint64_t seed) {
 
 double angle_deg(const Eigen::Matrix3d& a, const Eigen::Matrix3d& b) {
   return metrics::rotation_error_deg(a, b);
-}
-
-// Points on the surface of two boxes (object frame, mm): a slab 120 x 60 x 30 and a block
-// 30 x 30 x 25 on one corner of its top. ICP needs a surface (a filled cloud has a nearby point
-// everywhere inside).
-std::vector<Eigen::Vector3d> asymmetric_surface(int n, uint64_t seed) {
-  Rng rng(seed, 1);
-  const Eigen::Vector3d lo[2] = {{-60, -30, -15}, {30, -30, 15}},
-                        hi[2] = {{60, 30, 15}, {60, 0, 40}};
-  std::vector<Eigen::Vector3d> points;
-  for (int i = 0; i < n; ++i) {
-    const int box = rng.uniform() < 0.8 ? 0 : 1, axis = rng.uniform_int(0, 2);
-    Eigen::Vector3d p;
-    for (int c = 0; c < 3; ++c) p[c] = rng.uniform(lo[box][c], hi[box][c]);
-    p[axis] = rng.uniform() < 0.5 ? lo[box][axis] : hi[box][axis];
-    points.push_back(p);
-  }
-  return points;
 }
 
 TEST(FitRigid, RecoversThePoseFromCleanPairs) {
@@ -121,7 +104,7 @@ TEST(FitRigidRansac, FindsThePoseAmongFortyPercentWrongPairs) {
 
 TEST(RefineIcp, ConvergesFromTwelveDegreesAndFifteenMillimetres) {
   const Pose gt = some_pose();
-  const metrics::ModelPoints model(asymmetric_surface(4000, 4));
+  const metrics::ModelPoints model(two_box_surface(4000, 4));
   // The observed points: the model points of one side (z > 0), as a camera would see them.
   std::vector<Eigen::Vector3d> observed;
   for (const Eigen::Vector3d& p : model.points())

@@ -147,13 +147,12 @@ Pose dense_pose(const Pose& head, const CropPrediction& prediction,
                                                 observation.bgr_2m, options.mask_threshold);
   const ObservedPoints subsample =
       observed.every(std::max<size_t>(1, observed.size() / std::max(1, options.screen_points)));
-  const ScoredModel scored{model.points, model.rgb};
   const ExplainOptions screen_explain{options.screen_icp.end_mm, options.colour_tolerance};
   const ExplainOptions explain{options.icp_options.end_mm, options.colour_tolerance};
   std::vector<std::pair<double, Pose>> screened;
   const auto screen = [&](const Pose& start, const IcpOptions& icp) {
     const Pose pose = refine_icp(*model.points, subsample.cam_mm, start, icp);
-    screened.emplace_back(explained_share(scored, subsample, pose, screen_explain), pose);
+    screened.emplace_back(explained_share(model, subsample, pose, screen_explain), pose);
   };
   for (const Pose& start : candidates) screen(start, options.screen_icp);
   for (const Pose& start :
@@ -166,7 +165,7 @@ Pose dense_pose(const Pose& head, const CropPrediction& prediction,
   double best_score = -1;
   for (const auto& [screen_score, start] : screened) {
     const Pose pose = refine_icp(*model.points, observed.cam_mm, start, options.icp_options);
-    const double score = explained_share(scored, observed, pose, explain);
+    const double score = explained_share(model, observed, pose, explain);
     if (score > best_score) {
       best = pose;
       best_score = score;

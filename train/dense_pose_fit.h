@@ -76,17 +76,17 @@ CropPrediction decode_crop(const NetOutput& out, int64_t b, const ObjectTable& t
 cv::Mat crop_camera_xyz(const cv::Mat& depth_mm, const Intrinsics& k, const CropBox& box, int size);
 
 /// What the fit sees of one crop besides the network's prediction.
+/// Each map is read only by the step named beside it, and may be left empty without it.
 struct CropObservation {
   cv::Mat cam_xyz_m;   // camera points at the output resolution m (crop_camera_xyz): RANSAC
   cv::Mat cam_xyz_2m;  // ...and at 2m: ICP and its score
-  cv::Mat bgr_2m;      // the image at 2m (CV_8UC3, nearest neighbour) for the colour test; may be
-                       // empty (no colour test)
+  cv::Mat bgr_2m;      // the image at 2m (CV_8UC3, nearest neighbour): the colour test (empty:
+                       // none)
 };
 
-/// The object as the fit reads it.
-struct FitModel {
-  const metrics::ModelPoints* points = nullptr;       // needed for ICP only
-  const std::vector<Eigen::Vector3f>* rgb = nullptr;  // vertex colours (ICP score); may be null
+/// The object as the fit reads it: the model the ICP score reads (its points are needed for ICP
+/// only; its colours may be null), and its diameter (the RANSAC inlier distance).
+struct FitModel : ScoredModel {
   double diameter_mm = 0;
 };
 

@@ -160,18 +160,22 @@ Pose NetworkEstimator::fit_to_depth(const RgbdImage& image, const PoseRequest& r
   const int m = config_.model.output_size();
   const CropBox box = crop_box_from_bbox(request.bbox_xywh.data(), image.k.width, image.k.height,
                                          sample_options_.zoom, nullptr);
-  CropObservation observation;
-  observation.cam_xyz_m = crop_camera_xyz(image.depth_mm, image.k, box, m);
-  observation.cam_xyz_2m = crop_camera_xyz(image.depth_mm, image.k, box, 2 * m);
-  if (options_.dense_fit.icp && !image.bgr.empty() && image.bgr.type() == CV_8UC3)
-    observation.bgr_2m = warp_nearest(image.bgr, crop_affine(box, 2 * m), 2 * m);
+  const DenseFitOptions& fit = options_.dense_fit;
   const ObjectModel& object = db_.at(request.obj_id);
   FitModel model;
   const auto points = model_points_.find(request.obj_id);
   if (points != model_points_.end()) model.points = &points->second;
   model.rgb = &object.mesh.colors;
   model.diameter_mm = object.info.diameter_mm;
-  return dense_pose(head, prediction, observation, model, options_.dense_fit);
+  // Only the maps the chosen steps read (dense_pose_fit.h).
+  CropObservation observation;
+  if (fit.source == PoseSource::kFit)
+    observation.cam_xyz_m = crop_camera_xyz(image.depth_mm, image.k, box, m);
+  if (fit.icp) observation.cam_xyz_2m = crop_camera_xyz(image.depth_mm, image.k, box, 2 * m);
+  if (fit.icp && fit.colour_tolerance > 0 && model.has_colours() && !image.bgr.empty() &&
+      image.bgr.type() == CV_8UC3)
+    observation.bgr_2m = warp_nearest(image.bgr, crop_affine(box, 2 * m), 2 * m);
+  return dense_pose(head, prediction, observation, model, fit);
 }
 
 }  // namespace rdpn::train

@@ -42,7 +42,6 @@ TEST(DensePose, SpreadStartsRecoverAPoseTheHeadMissedBy180Degrees) {
   const int m = 32;
   CropObservation observation;
   observation.cam_xyz_2m = observe(surface, gt, 2 * m, 250.0);
-  observation.cam_xyz_m = cv::Mat(m, m, CV_32FC3, cv::Scalar(0, 0, 0));  // RANSAC is not used
   CropPrediction prediction;
   prediction.mask_prob = cv::Mat(m, m, CV_32F, cv::Scalar(1));
   prediction.obj_xyz_mm = cv::Mat(m, m, CV_32FC3, cv::Scalar(0, 0, 0));

@@ -9,11 +9,13 @@
 #   scripts/accuracy_lmo.sh baseline    the trivial baseline (box centre at the median depth,
 #                                       mean training rotation) on the same test frames
 #   scripts/accuracy_lmo.sh ablations   the paper's ablations on the driller setting, each with
-#                                       the same budget (ABLATION_STEPS steps), then one table
+#                                       the same budget (ABLATION_STEPS steps), then one table:
+#                                       runs/ablation<steps>_<name>, eval/ablations<steps>.md
 #   scripts/accuracy_lmo.sh ablation-table   only the table (e.g. after ABLATIONS=... lanes)
 # Everything is resumable: finished outputs are kept, a training run resumes from its checkpoint.
 # Environment: RDPN_BUILD_DIR (build), TRAIN_SCENES (40), THREADS (2), ABLATION_STEPS (600),
-# ABLATIONS (the list below), SET (extra --set overrides for driller/all, space separated).
+# ABLATIONS (the list below), SET (extra --set overrides for driller/all, space separated),
+# RUN (the driller run's folder name under out/lmo/runs, default driller).
 # Ablations are evaluated without VSD (the table has ADD(-S), AUC and median errors).
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -60,7 +62,8 @@ sets() {  # SET="a=b c=d" -> --set a=b --set c=d
   echo "${out[@]:-}"
 }
 
-# ablation_table STEPS: the table of every finished ablation run -> $OUT/eval/ablations.md
+# ablation_table STEPS: the table of every finished ablation run of STEPS steps
+# -> $OUT/eval/ablations<STEPS>.md
 ablation_table() {
   {
     echo "Driller (obj 8), $1 steps of 8 samples each, test_pbr (no VSD). 'residual' is the"
@@ -72,34 +75,34 @@ ablation_table() {
     echo "| setting | ADD(-S) 0.02d | 0.05d | 0.1d | AUC ADD-S | median re (deg) | median te (mm) | fit+ICP 0.02d | 0.05d | 0.1d | training s | final loss terms |"
     echo "|---|---|---|---|---|---|---|---|---|---|---|---|"
     for name in ${ABLATIONS:-residual plain k_org 2d3d 3d3d anchors4 anchors16 anchors64}; do
-      python3 - "$OUT" "$name" <<'PY'
+      python3 - "$OUT" "ablation$1_$name" <<'PY'
 import csv, json, re, sys
-out, name = sys.argv[1], sys.argv[2]
+out, name = sys.argv[1], sys.argv[2]  # name: ablation<steps>_<setting>
 def driller_row(folder):
     rows = json.load(open("%s/eval/%s/metrics.json" % (out, folder)))["rows"]
     return [x for x in rows if x["name"] == "8"][0]
-r = driller_row("ablation_" + name)
-fi = driller_row("ablation_%s_fit_icp" % name)
+r = driller_row(name)
+fi = driller_row("%s_fit_icp" % name)
 f = lambda v, s=100: "-" if v is None else "%.1f" % (s * v)
-times = [int(m.group(1)) for m in (re.match(r"ablation_%s: training wall time (\d+) s" % re.escape(name), line)
+times = [int(m.group(1)) for m in (re.match(r"%s: training wall time (\d+) s" % re.escape(name), line)
                                     for line in open("%s/times.txt" % out)) if m]
 seconds = str(sum(times)) if times else "-"  # every invocation of a resumed run
-log = list(csv.DictReader(open("%s/runs/ablation_%s/log.csv" % (out, name))))
+log = list(csv.DictReader(open("%s/runs/%s/log.csv" % (out, name))))
 last = log[-10:]  # mean of the last ten logged rows
 terms = [k for k in ("mask", "region", "coord", "rot", "centroid", "z") if k in log[0] and log[0][k] != ""]
 loss = " ".join("%s %.3f" % (k, sum(float(x[k]) for x in last) / len(last)) for k in terms)
-print("| %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s |" % (name, f(r["add_s_0.02d"]),
+print("| %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s |" % (name.split("_", 1)[1], f(r["add_s_0.02d"]),
     f(r["add_s_0.05d"]), f(r["add_s_0.1d"]), f(r["auc_adds"]), f(r["median_re_deg"], 1),
     f(r["median_te_mm"], 1), f(fi["add_s_0.02d"]), f(fi["add_s_0.05d"]), f(fi["add_s_0.1d"]),
     seconds, loss))
 PY
     done
-  } | tee "$OUT/eval/ablations.md"
+  } | tee "$OUT/eval/ablations$1.md"
 }
 
 case "${1:-}" in
   render) render ;;
-  driller) train_and_eval driller train/configs/lmo_driller.yaml $(sets) ;;
+  driller) train_and_eval "${RUN:-driller}" train/configs/lmo_driller.yaml $(sets) ;;
   all) train_and_eval all train/configs/lmo_all.yaml $(sets) ;;
   baseline)
     "$TRAIN" eval --baseline "$OUT/train_pbr" --dataset "$OUT" --split test_pbr \
@@ -114,7 +117,7 @@ case "${1:-}" in
     for name in ${ABLATIONS:-residual plain k_org 2d3d 3d3d anchors4 anchors16 anchors64}; do
       extra=()
       [ -n "${change[$name]}" ] && extra=(--set "${change[$name]}")
-      train_and_eval "ablation_$name" train/configs/lmo_driller.yaml --set "train.steps=$steps" \
+      train_and_eval "ablation${steps}_$name" train/configs/lmo_driller.yaml --set "train.steps=$steps" \
         --set train.checkpoint_every=100 "${extra[@]}"
     done
     ablation_table "$steps" ;;

@@ -121,15 +121,23 @@ std::vector<Pose> spread_poses(int count, const ObservedPoints& observed,
 
 }  // namespace
 
+double object_mask_threshold(const cv::Mat& mask_prob, const DenseFitOptions& options) {
+  if (options.mask_relative <= 0) return options.mask_threshold;
+  double highest = 0;
+  cv::minMaxLoc(mask_prob, nullptr, &highest);
+  return std::min(options.mask_threshold, options.mask_relative * highest);
+}
+
 Pose dense_pose(const Pose& head, const CropPrediction& prediction,
                 const CropObservation& observation, const FitModel& model,
                 const DenseFitOptions& options) {
+  const double threshold = object_mask_threshold(prediction.mask_prob, options);
   std::vector<Pose> candidates;
   if (options.source == PoseSource::kFit) {
     RansacOptions ransac = options.ransac;
     ransac.inlier_mm = options.inlier_fraction * model.diameter_mm;
-    for (const RansacFit& fit : fit_rigid_ransac(
-             dense_pairs(prediction, observation.cam_xyz_m, options.mask_threshold), ransac))
+    for (const RansacFit& fit :
+         fit_rigid_ransac(dense_pairs(prediction, observation.cam_xyz_m, threshold), ransac))
       candidates.push_back(fit.cam_from_obj);
   }
   candidates.push_back(head);
@@ -143,8 +151,8 @@ Pose dense_pose(const Pose& head, const CropPrediction& prediction,
   // front of the measured depth, and ranking by the projected agreement of model and depth
   // (no gain at 0.1 d); extra starts turned 180 deg about the model's principal axes (no gain).
   RDPN_CHECK(model.points != nullptr) << "ICP needs the model points";
-  const ObservedPoints observed = masked_points(prediction.mask_prob, observation.cam_xyz_2m,
-                                                observation.bgr_2m, options.mask_threshold);
+  const ObservedPoints observed =
+      masked_points(prediction.mask_prob, observation.cam_xyz_2m, observation.bgr_2m, threshold);
   const ObservedPoints subsample =
       observed.every(std::max<size_t>(1, observed.size() / std::max(1, options.screen_points)));
   const ExplainOptions screen_explain{options.screen_icp.end_mm, options.colour_tolerance};

@@ -38,7 +38,11 @@ struct DenseFitOptions {
   PoseSource source = PoseSource::kHead;
   bool icp = false;               // refine the pose by ICP against the depth in the predicted mask
   double inlier_fraction = 0.15;  // RANSAC inlier distance as a fraction of the model diameter
-  double mask_threshold = 0.5;    // a pixel is the object's where sigmoid(mask logit) > this
+  // A pixel is the object's where its mask probability (sigmoid of the logit) is over
+  // min(mask_threshold, mask_relative x the crop's highest probability): a network that is unsure
+  // everywhere (early in training) still gives its most confident pixels (0: the fixed threshold).
+  double mask_threshold = 0.5;
+  double mask_relative = 0.5;
   // 1000 minimal sets, up to 48 distinct hypotheses (each one an ICP start): on LM-O driller
   // (scripts/accuracy_lmo.sh) 1 / 6 / 24 / 48 / 128 hypotheses gave ADD(-S) 0.1 d of
   // 46 / 53 / 56 / 61 / 63 %, at about 0.1 / 0.15 / 0.25 / 0.2 / 0.45 s per object.
@@ -89,6 +93,9 @@ struct CropObservation {
 struct FitModel : ScoredModel {
   double diameter_mm = 0;
 };
+
+/// The mask probability over which a pixel of `mask_prob` is the object's (see mask_relative).
+double object_mask_threshold(const cv::Mat& mask_prob, const DenseFitOptions& options);
 
 /// The pose of one crop by `options`, from `head` (the pose head's estimate), the prediction and
 /// what the crop shows.

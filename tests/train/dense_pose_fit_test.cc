@@ -66,5 +66,69 @@ TEST(DensePose, SpreadStartsRecoverAPoseTheHeadMissedBy180Degrees) {
   EXPECT_EQ(again.t_mm, spread.t_mm);
 }
 
+TEST(DensePose, MaskThresholdFollowsTheCropsHighestProbabilityWhenItIsLow) {
+  cv::Mat mask(4, 4, CV_32F, cv::Scalar(0.1));
+  mask.at<float>(1, 2) = 0.3f;
+  DenseFitOptions options;
+  EXPECT_DOUBLE_EQ(object_mask_threshold(mask, options), 0.5 * 0.3f);
+  mask.at<float>(1, 2) = 0.9f;
+  EXPECT_DOUBLE_EQ(object_mask_threshold(mask, options), 0.5 * 0.9f);
+  mask.at<float>(1, 2) = 1.0f;
+  EXPECT_DOUBLE_EQ(object_mask_threshold(mask, options), 0.5);
+  options.mask_relative = 0;  // the fixed threshold only
+  mask.at<float>(1, 2) = 0.3f;
+  EXPECT_DOUBLE_EQ(object_mask_threshold(mask, options), 0.5);
+}
+
+// A network unsure everywhere (object pixels at 0.3, the wall behind at 0.05): with the fixed
+// threshold no depth point is the object's and the head's flipped guess stays; with the relative
+// threshold the object's points (0.3 > 0.5 x 0.3; the wall's 0.05 is not) give the pose.
+TEST(DensePose, RelativeMaskThresholdFitsAnUnsureMask) {
+  const std::vector<Eigen::Vector3d> surface = two_box_surface(40000, 5);
+  const metrics::ModelPoints model(surface);
+  Pose gt;
+  gt.R = Eigen::AngleAxisd(0.5, Eigen::Vector3d(0.3, 0.8, -0.2).normalized()).toRotationMatrix();
+  gt.t_mm = {10, -5, 600};
+  Pose head = gt;
+  head.R = gt.R * Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitX()).toRotationMatrix();
+
+  const int m = 32;
+  CropObservation observation;
+  observation.cam_xyz_2m = observe(surface, gt, 2 * m, 250.0);
+  CropPrediction prediction;
+  prediction.mask_prob = cv::Mat(m, m, CV_32F, cv::Scalar(0.05));
+  prediction.obj_xyz_mm = cv::Mat(m, m, CV_32FC3, cv::Scalar(0, 0, 0));
+  int object_pixels = 0;
+  for (int v = 0; v < 2 * m; ++v)
+    for (int u = 0; u < 2 * m; ++u) {
+      cv::Vec3f& cam = observation.cam_xyz_2m.at<cv::Vec3f>(v, u);
+      if (cam[2] > 0) {
+        prediction.mask_prob.at<float>(v / 2, u / 2) = 0.3f;
+        ++object_pixels;
+      } else {  // a wall 900 mm away
+        const float z = 900;
+        cam =
+            cv::Vec3f((u - (2 * m - 1) / 2.f) * z / 250.f, (v - (2 * m - 1) / 2.f) * z / 250.f, z);
+      }
+    }
+  ASSERT_GT(object_pixels, 100);
+  FitModel fit_model;
+  fit_model.points = &model;
+  fit_model.diameter_mm = 150;
+
+  DenseFitOptions options;
+  options.source = PoseSource::kHead;
+  options.icp = true;
+  options.mask_relative = 0;
+  const Pose fixed = dense_pose(head, prediction, observation, fit_model, options);
+  EXPECT_EQ(fixed.R, head.R);
+  EXPECT_EQ(fixed.t_mm, head.t_mm);
+
+  options.mask_relative = 0.5;
+  const Pose relative = dense_pose(head, prediction, observation, fit_model, options);
+  EXPECT_LT(metrics::rotation_error_deg(relative.R, gt.R), 2.0);
+  EXPECT_LT((relative.t_mm - gt.t_mm).norm(), 2.0);
+}
+
 }  // namespace
 }  // namespace rdpn::train

@@ -142,7 +142,10 @@ void add_pose_options(CLI::App* app, std::string& pose, rdpn::train::DenseFitOpt
                   "fit + icp: distinct RANSAC hypotheses refined by ICP (default 48)");
   app->add_option("--fit-mask", fit.mask_threshold,
                   "fit, icp: a pixel is the object's where the mask probability is over this "
-                  "(default 0.5)");
+                  "(default 0.5), or over --fit-mask-relative x the crop's highest probability "
+                  "where that is lower");
+  app->add_option("--fit-mask-relative", fit.mask_relative,
+                  "fit, icp: see --fit-mask (default 0.5; 0: the fixed threshold only)");
   app->add_option("--icp-starts", fit.spread_starts,
                   "icp: also start from N rotations spread over SO(3) (default 64)");
   app->add_option("--icp-finalists", fit.finalists,

@@ -30,38 +30,47 @@ cv::Mat observe(const std::vector<Eigen::Vector3d>& points, const Pose& pose, in
   return xyz;
 }
 
-TEST(DensePose, SpreadStartsRecoverAPoseTheHeadMissedBy180Degrees) {
-  const std::vector<Eigen::Vector3d> surface = two_box_surface(40000, 5);
-  const metrics::ModelPoints model(surface);
-  Pose gt;
-  gt.R = Eigen::AngleAxisd(0.5, Eigen::Vector3d(0.3, 0.8, -0.2).normalized()).toRotationMatrix();
-  gt.t_mm = {10, -5, 600};
-  Pose head = gt;  // turned 180 deg about the object's x axis: the block ends up underneath
-  head.R = gt.R * Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitX()).toRotationMatrix();
-
-  const int m = 32;
+// The asymmetric two-box object at a known pose, seen at 2m x 2m by a centred camera (focal 250
+// px), a mask of 1 everywhere, and the pose head's guess turned 180 deg about the object's x
+// axis (the block ends up underneath). The ICP alone of every test; no dense coordinates.
+struct FlippedHeadScene {
+  static constexpr int m = 32;
+  static constexpr double kFocal = 250.0;
+  std::vector<Eigen::Vector3d> surface = two_box_surface(40000, 5);
+  metrics::ModelPoints model{surface};
+  Pose gt, head;
   CropObservation observation;
-  observation.cam_xyz_2m = observe(surface, gt, 2 * m, 250.0);
   CropPrediction prediction;
-  prediction.mask_prob = cv::Mat(m, m, CV_32F, cv::Scalar(1));
-  prediction.obj_xyz_mm = cv::Mat(m, m, CV_32FC3, cv::Scalar(0, 0, 0));
   FitModel fit_model;
-  fit_model.points = &model;
-  fit_model.diameter_mm = 150;
-
   DenseFitOptions options;
-  options.source = PoseSource::kHead;
-  options.icp = true;
-  options.spread_starts = 0;
-  const Pose from_head = dense_pose(head, prediction, observation, fit_model, options);
-  EXPECT_GT(metrics::rotation_error_deg(from_head.R, gt.R), 90.0);
 
-  options.spread_starts = 64;
-  const Pose spread = dense_pose(head, prediction, observation, fit_model, options);
-  EXPECT_LT(metrics::rotation_error_deg(spread.R, gt.R), 2.0);
-  EXPECT_LT((spread.t_mm - gt.t_mm).norm(), 2.0);
+  FlippedHeadScene() {
+    gt.R = Eigen::AngleAxisd(0.5, Eigen::Vector3d(0.3, 0.8, -0.2).normalized()).toRotationMatrix();
+    gt.t_mm = {10, -5, 600};
+    head = gt;
+    head.R = gt.R * Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitX()).toRotationMatrix();
+    observation.cam_xyz_2m = observe(surface, gt, 2 * m, kFocal);
+    prediction.mask_prob = cv::Mat(m, m, CV_32F, cv::Scalar(1));
+    prediction.obj_xyz_mm = cv::Mat(m, m, CV_32FC3, cv::Scalar(0, 0, 0));
+    fit_model.points = &model;
+    fit_model.diameter_mm = 150;
+    options.source = PoseSource::kHead;
+    options.icp = true;
+  }
+  Pose fit() const { return dense_pose(head, prediction, observation, fit_model, options); }
+};
+
+TEST(DensePose, SpreadStartsRecoverAPoseTheHeadMissedBy180Degrees) {
+  FlippedHeadScene scene;
+  scene.options.spread_starts = 0;
+  EXPECT_GT(metrics::rotation_error_deg(scene.fit().R, scene.gt.R), 90.0);
+
+  scene.options.spread_starts = 64;
+  const Pose spread = scene.fit();
+  EXPECT_LT(metrics::rotation_error_deg(spread.R, scene.gt.R), 2.0);
+  EXPECT_LT((spread.t_mm - scene.gt.t_mm).norm(), 2.0);
   // Deterministic: the same pose again.
-  const Pose again = dense_pose(head, prediction, observation, fit_model, options);
+  const Pose again = scene.fit();
   EXPECT_EQ(again.R, spread.R);
   EXPECT_EQ(again.t_mm, spread.t_mm);
 }
@@ -84,50 +93,32 @@ TEST(DensePose, MaskThresholdFollowsTheCropsHighestProbabilityWhenItIsLow) {
 // threshold no depth point is the object's and the head's flipped guess stays; with the relative
 // threshold the object's points (0.3 > 0.5 x 0.3; the wall's 0.05 is not) give the pose.
 TEST(DensePose, RelativeMaskThresholdFitsAnUnsureMask) {
-  const std::vector<Eigen::Vector3d> surface = two_box_surface(40000, 5);
-  const metrics::ModelPoints model(surface);
-  Pose gt;
-  gt.R = Eigen::AngleAxisd(0.5, Eigen::Vector3d(0.3, 0.8, -0.2).normalized()).toRotationMatrix();
-  gt.t_mm = {10, -5, 600};
-  Pose head = gt;
-  head.R = gt.R * Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitX()).toRotationMatrix();
-
-  const int m = 32;
-  CropObservation observation;
-  observation.cam_xyz_2m = observe(surface, gt, 2 * m, 250.0);
-  CropPrediction prediction;
-  prediction.mask_prob = cv::Mat(m, m, CV_32F, cv::Scalar(0.05));
-  prediction.obj_xyz_mm = cv::Mat(m, m, CV_32FC3, cv::Scalar(0, 0, 0));
+  FlippedHeadScene scene;
+  const int m = FlippedHeadScene::m;
+  scene.prediction.mask_prob.setTo(0.05);
   int object_pixels = 0;
   for (int v = 0; v < 2 * m; ++v)
     for (int u = 0; u < 2 * m; ++u) {
-      cv::Vec3f& cam = observation.cam_xyz_2m.at<cv::Vec3f>(v, u);
+      cv::Vec3f& cam = scene.observation.cam_xyz_2m.at<cv::Vec3f>(v, u);
       if (cam[2] > 0) {
-        prediction.mask_prob.at<float>(v / 2, u / 2) = 0.3f;
+        scene.prediction.mask_prob.at<float>(v / 2, u / 2) = 0.3f;
         ++object_pixels;
       } else {  // a wall 900 mm away
-        const float z = 900;
-        cam =
-            cv::Vec3f((u - (2 * m - 1) / 2.f) * z / 250.f, (v - (2 * m - 1) / 2.f) * z / 250.f, z);
+        const float z = 900, f = FlippedHeadScene::kFocal;
+        cam = cv::Vec3f((u - (2 * m - 1) / 2.f) * z / f, (v - (2 * m - 1) / 2.f) * z / f, z);
       }
     }
   ASSERT_GT(object_pixels, 100);
-  FitModel fit_model;
-  fit_model.points = &model;
-  fit_model.diameter_mm = 150;
 
-  DenseFitOptions options;
-  options.source = PoseSource::kHead;
-  options.icp = true;
-  options.mask_relative = 0;
-  const Pose fixed = dense_pose(head, prediction, observation, fit_model, options);
-  EXPECT_EQ(fixed.R, head.R);
-  EXPECT_EQ(fixed.t_mm, head.t_mm);
+  scene.options.mask_relative = 0;
+  const Pose fixed = scene.fit();
+  EXPECT_EQ(fixed.R, scene.head.R);
+  EXPECT_EQ(fixed.t_mm, scene.head.t_mm);
 
-  options.mask_relative = 0.5;
-  const Pose relative = dense_pose(head, prediction, observation, fit_model, options);
-  EXPECT_LT(metrics::rotation_error_deg(relative.R, gt.R), 2.0);
-  EXPECT_LT((relative.t_mm - gt.t_mm).norm(), 2.0);
+  scene.options.mask_relative = 0.5;
+  const Pose relative = scene.fit();
+  EXPECT_LT(metrics::rotation_error_deg(relative.R, scene.gt.R), 2.0);
+  EXPECT_LT((relative.t_mm - scene.gt.t_mm).norm(), 2.0);
 }
 
 }  // namespace

@@ -117,8 +117,8 @@ case "${1:-}" in
     for name in ${ABLATIONS:-residual plain k_org 2d3d 3d3d anchors4 anchors16 anchors64}; do
       extra=()
       [ -n "${change[$name]}" ] && extra=(--set "${change[$name]}")
-      train_and_eval "ablation${steps}_$name" train/configs/lmo_driller.yaml --set "train.steps=$steps" \
-        --set train.checkpoint_every=100 "${extra[@]}"
+      train_and_eval "ablation${steps}_$name" train/configs/lmo_driller.yaml \
+        --set "train.steps=$steps" --set train.checkpoint_every=100 "${extra[@]}"
     done
     ablation_table "$steps" ;;
   ablation-table) ablation_table "${ABLATION_STEPS:-600}" ;;

@@ -62,42 +62,12 @@ sets() {  # SET="a=b c=d" -> --set a=b --set c=d
   echo "${out[@]:-}"
 }
 
-# ablation_table STEPS: the table of every finished ablation run of STEPS steps
-# -> $OUT/eval/ablations<STEPS>.md
+# ablation_table STEPS: the table of every evaluated ablation run of STEPS steps, with each fit
+# compared target by target with the residual run's -> $OUT/eval/ablations<STEPS>.md
 ablation_table() {
-  {
-    echo "Driller (obj 8), $1 steps of 8 samples each, test_pbr (no VSD). 'residual' is the"
-    echo "default setting (residual coordinates, K_crop, both correspondences, 32 anchors); every"
-    echo "other row changes one switch of it. Loss terms: mean of the last ten logged steps."
-    echo
-    echo "Pose head, and (last columns) the pose fitted to the depth (--pose fit --icp)."
-    echo
-    echo "| setting | ADD(-S) 0.02d | 0.05d | 0.1d | AUC ADD-S | median re (deg) | median te (mm) | fit+ICP 0.02d | 0.05d | 0.1d | training s | final loss terms |"
-    echo "|---|---|---|---|---|---|---|---|---|---|---|---|"
-    for name in ${ABLATIONS:-residual plain k_org 2d3d 3d3d anchors4 anchors16 anchors64}; do
-      python3 - "$OUT" "ablation$1_$name" <<'PY'
-import csv, json, re, sys
-out, name = sys.argv[1], sys.argv[2]  # name: ablation<steps>_<setting>
-def driller_row(folder):
-    rows = json.load(open("%s/eval/%s/metrics.json" % (out, folder)))["rows"]
-    return [x for x in rows if x["name"] == "8"][0]
-r = driller_row(name)
-fi = driller_row("%s_fit_icp" % name)
-f = lambda v, s=100: "-" if v is None else "%.1f" % (s * v)
-times = [int(m.group(1)) for m in (re.match(r"%s: training wall time (\d+) s" % re.escape(name), line)
-                                    for line in open("%s/times.txt" % out)) if m]
-seconds = str(sum(times)) if times else "-"  # every invocation of a resumed run
-log = list(csv.DictReader(open("%s/runs/%s/log.csv" % (out, name))))
-last = log[-10:]  # mean of the last ten logged rows
-terms = [k for k in ("mask", "region", "coord", "rot", "centroid", "z") if k in log[0] and log[0][k] != ""]
-loss = " ".join("%s %.3f" % (k, sum(float(x[k]) for x in last) / len(last)) for k in terms)
-print("| %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s |" % (name.split("_", 1)[1], f(r["add_s_0.02d"]),
-    f(r["add_s_0.05d"]), f(r["add_s_0.1d"]), f(r["auc_adds"]), f(r["median_re_deg"], 1),
-    f(r["median_te_mm"], 1), f(fi["add_s_0.02d"]), f(fi["add_s_0.05d"]), f(fi["add_s_0.1d"]),
-    seconds, loss))
-PY
-    done
-  } | tee "$OUT/eval/ablations$1.md"
+  python3 scripts/ablation_table.py "$OUT" "$1" "$MODELS/models_info.json" \
+    ${ABLATIONS:-residual plain k_org 2d3d 3d3d anchors4 anchors16 anchors64} |
+    tee "$OUT/eval/ablations$1.md"
 }
 
 case "${1:-}" in

@@ -79,7 +79,8 @@ def main():
     threshold_mm = 0.1 * json.load(open(models_info))[OBJ]["diameter"]
     reference = "ablation%s_residual" % steps
     pct = lambda v, s=100: "-" if v is None else "%.1f" % (s * v)
-    print("Driller (obj 8), %s steps of 8 samples each, test_pbr (no VSD). 'residual' is the" % steps)
+    print("Driller (obj 8), %s steps of 8 samples each, test_pbr (no VSD). 'residual' is the"
+          % steps)
     print("default setting (residual coordinates, K_crop, both correspondences, 32 anchors); every")
     print("other row changes one switch of it. Loss terms: mean of the last ten logged steps.")
     print()

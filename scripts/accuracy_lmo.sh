@@ -48,7 +48,8 @@ train_and_eval() {
   [ -f "$run/checkpoint.pt" ] && resume=(--resume)
   local start=$SECONDS
   "$TRAIN" fit --config "$config" --out "$run" --set "train.threads=$THREADS" "$@" "${resume[@]}"
-  echo "$name: training wall time $(( SECONDS - start )) s (this invocation)" | tee -a "$OUT/times.txt"
+  echo "$name: training wall time $(( SECONDS - start )) s (this invocation)" |
+    tee -a "$OUT/times.txt"
   "$TRAIN" eval --checkpoint "$run/checkpoint.pt" --dataset "$OUT" --split test_pbr \
     --models "$MODELS" --out "$OUT/eval/$name" --threads "$THREADS" --quiet ${EVAL_EXTRA:-}
   "$TRAIN" eval --checkpoint "$run/checkpoint.pt" --dataset "$OUT" --split test_pbr \

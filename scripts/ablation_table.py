@@ -49,6 +49,10 @@ def paired(out, name, reference, threshold_mm):
     theirs = passes(out, reference + "_fit_icp", threshold_mm)
     if mine.keys() != theirs.keys():
         sys.exit("%s and %s evaluated different targets" % (name, reference))
+    # The evaluator's own rate, to catch a pass rule here that drifted from metrics.json's.
+    rate = driller_row(out, name + "_fit_icp")["add_s_0.1d"]
+    if abs(sum(mine.values()) / len(mine) - rate) > 1e-9:
+        sys.exit("%s: targets.csv within 0.1 d disagrees with metrics.json (%.4f)" % (name, rate))
     only_mine = sum(mine[k] and not theirs[k] for k in mine)
     only_theirs = sum(theirs[k] and not mine[k] for k in mine)
     return "%d / %d, p %.3f" % (only_mine, only_theirs, sign_test(only_mine, only_theirs))

@@ -14,7 +14,7 @@
 #   scripts/accuracy_lmo.sh ablation-table   only the table (e.g. after ABLATIONS=... lanes)
 # Everything is resumable: finished outputs are kept, a training run resumes from its checkpoint.
 # Environment: RDPN_BUILD_DIR (build), TRAIN_SCENES (40), THREADS (2), ABLATION_STEPS (600),
-# ABLATIONS (the list below), SET (extra --set overrides for driller/all, space separated),
+# ABLATIONS (ALL_ABLATIONS below), SET (extra --set overrides for driller/all, space separated),
 # RUN (the driller run's folder name under out/lmo/runs, default driller).
 # Ablations are evaluated without VSD (the table has ADD(-S), AUC and median errors).
 set -euo pipefail
@@ -25,6 +25,7 @@ TRAIN="$BUILD_DIR/train/rdpn-train"
 MODELS=../shared/data/lmo/models
 OUT=out/lmo
 THREADS="${THREADS:-2}"
+ALL_ABLATIONS="residual plain k_org 2d3d 3d3d anchors4 anchors16 anchors64"
 [ -f "$MODELS/models_info.json" ] || { echo "needs the LM-O models at $MODELS" >&2; exit 2; }
 
 render() {
@@ -67,7 +68,7 @@ sets() {  # SET="a=b c=d" -> --set a=b --set c=d
 # compared target by target with the residual run's -> $OUT/eval/ablations<STEPS>.md
 ablation_table() {
   python3 scripts/ablation_table.py "$OUT" "$1" "$MODELS/models_info.json" \
-    ${ABLATIONS:-residual plain k_org 2d3d 3d3d anchors4 anchors16 anchors64} |
+    ${ABLATIONS:-$ALL_ABLATIONS} |
     tee "$OUT/eval/ablations$1.md"
 }
 
@@ -85,7 +86,7 @@ case "${1:-}" in
       [residual]="" [plain]="model.coordinates=plain" [k_org]="model.intrinsics=org"
       [2d3d]="model.correspondences=2d3d" [3d3d]="model.correspondences=3d3d"
       [anchors4]="model.anchors=4" [anchors16]="model.anchors=16" [anchors64]="model.anchors=64")
-    for name in ${ABLATIONS:-residual plain k_org 2d3d 3d3d anchors4 anchors16 anchors64}; do
+    for name in ${ABLATIONS:-$ALL_ABLATIONS}; do
       extra=()
       [ -n "${change[$name]}" ] && extra=(--set "${change[$name]}")
       train_and_eval "ablation${steps}_$name" train/configs/lmo_driller.yaml \

@@ -42,15 +42,15 @@ def sign_test(a, b):
     return min(1.0, 2 * tail)
 
 
-def paired(out, name, reference, threshold_mm):
+def paired(out, name, reference, threshold_mm, rate):
+    """rate: the evaluator's own fit + ICP rate at 0.1 d of `name` (metrics.json)."""
     if name == reference:
         return "-"
     mine = passes(out, name + "_fit_icp", threshold_mm)
     theirs = passes(out, reference + "_fit_icp", threshold_mm)
     if mine.keys() != theirs.keys():
         sys.exit("%s and %s evaluated different targets" % (name, reference))
-    # The evaluator's own rate, to catch a pass rule here that drifted from metrics.json's.
-    rate = driller_row(out, name + "_fit_icp")["add_s_0.1d"]
+    # Catches a pass rule here that drifted from the evaluator's.
     if abs(sum(mine.values()) / len(mine) - rate) > 1e-9:
         sys.exit("%s: targets.csv within 0.1 d disagrees with metrics.json (%.4f)" % (name, rate))
     only_mine = sum(mine[k] and not theirs[k] for k in mine)
@@ -105,7 +105,8 @@ def main():
                                                     "auc_adds")]
         cells += [pct(head["median_re_deg"], 1), pct(head["median_te_mm"], 1)]
         cells += [pct(fit[k]) for k in ("add_s_0.02d", "add_s_0.05d", "add_s_0.1d")]
-        cells += [paired(out, name, reference, threshold_mm), training_seconds(out, name),
+        cells += [paired(out, name, reference, threshold_mm, fit["add_s_0.1d"]),
+                  training_seconds(out, name),
                   final_loss_terms(out, name)]
         print("| " + " | ".join(cells) + " |")
 

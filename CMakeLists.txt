@@ -30,8 +30,61 @@ find_package(yaml-cpp REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(Bullet REQUIRED)  # BULLET_INCLUDE_DIRS, BULLET_LIBRARIES (Debian's BulletConfig.cmake)
 
+# rdpn_layer(<folder> <target> [SOURCES ...] [CHECK ...] [DEPENDS <folder> ...] [LINK ...]
+#            [PRIVATE_LINK ...])
+# One library per folder: <target> builds <folder>'s sources and links the libraries of the
+# folders it DEPENDS on (PUBLIC); CHECK names
+# further files of the folder (an executable's sources) held to the same rule. Every source and header of the folder may include only its own
+# folder's headers and those of the folders it depends on, directly or through them: a build
+# step (scripts/check_layers.cmake) fails otherwise, so the layers stay what the tree shows.
+function(rdpn_layer folder target)
+  cmake_parse_arguments(L "" "" "SOURCES;CHECK;DEPENDS;LINK;PRIVATE_LINK" ${ARGN})
+  set(allowed "")
+  foreach(dep IN LISTS L_DEPENDS)
+    get_property(dep_target GLOBAL PROPERTY RDPN_LAYER_TARGET_${dep})
+    get_property(dep_allowed GLOBAL PROPERTY RDPN_LAYER_ALLOWED_${dep})
+    if(NOT dep_target)
+      message(FATAL_ERROR "rdpn_layer(${folder}): layer ${dep} is not defined (yet)")
+    endif()
+    list(APPEND allowed ${dep} ${dep_allowed})
+    list(APPEND L_LINK ${dep_target})
+  endforeach()
+  list(REMOVE_DUPLICATES allowed)
+  set_property(GLOBAL PROPERTY RDPN_LAYER_TARGET_${folder} ${target})
+  set_property(GLOBAL PROPERTY RDPN_LAYER_ALLOWED_${folder} "${allowed}")
+
+  # The folder's headers are checked too (header-only concepts included).
+  string(REGEX REPLACE "^(render|train)/?" "" subdir "${folder}")
+  file(GLOB files CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${subdir}/*.h)
+  foreach(f IN LISTS L_SOURCES L_CHECK)
+    list(APPEND files ${CMAKE_CURRENT_SOURCE_DIR}/${f})
+  endforeach()
+  string(REPLACE "/" "_" stamp_name "${folder}")
+  set(stamp ${CMAKE_CURRENT_BINARY_DIR}/layer_${stamp_name}.ok)
+  add_custom_command(
+    OUTPUT ${stamp}
+    COMMAND ${CMAKE_COMMAND} "-DLAYER=${folder}" "-DALLOWED=${allowed}" "-DSOURCES=${files}"
+            "-DSTAMP=${stamp}" -P ${PROJECT_SOURCE_DIR}/scripts/check_layers.cmake
+    DEPENDS ${files} ${PROJECT_SOURCE_DIR}/scripts/check_layers.cmake
+    COMMENT "Checking the includes of layer ${folder}" VERBATIM)
+  add_custom_target(${target}_layer_check DEPENDS ${stamp})
+
+  if(L_SOURCES)
+    add_library(${target} STATIC ${L_SOURCES})
+    target_include_directories(${target} PUBLIC ${PROJECT_SOURCE_DIR})
+    target_compile_options(${target} PRIVATE ${RDPN_WARNINGS})
+    target_link_libraries(${target} PUBLIC ${L_LINK} PRIVATE ${L_PRIVATE_LINK})
+  else()
+    add_library(${target} INTERFACE)
+    target_include_directories(${target} INTERFACE ${PROJECT_SOURCE_DIR})
+    target_link_libraries(${target} INTERFACE ${L_LINK})
+  endif()
+  add_dependencies(${target} ${target}_layer_check)
+endfunction()
+
+
 add_subdirectory(render)
-# train/ (the LibTorch trainer) joins the build when it has sources: see train/README.md.
+# train/ (the LibTorch trainer) joins the build unless RDPN_BUILD_TRAIN is OFF.
 if(RDPN_BUILD_TRAIN AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/train/CMakeLists.txt)
   add_subdirectory(train)
 endif()

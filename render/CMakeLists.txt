@@ -1,6 +1,8 @@
-# rdpn_render: the data-generation library. It must never link LibTorch.
+# rdpn_render: the data-generation library, one static library per folder (layers, bottom up;
+# each may include only the folders it DEPENDS on, directly or through them). It must never link
+# LibTorch. rdpn_render itself is the union, for the binaries, the trainer and the tests.
 
-# libdeflate (Debian: libdeflate-dev) inflates grayscale PNGs in png_gray.cc.
+# libdeflate (Debian: libdeflate-dev) inflates grayscale PNGs in io/codec/png_gray.cc.
 find_path(LIBDEFLATE_INCLUDE_DIR libdeflate.h)
 find_library(LIBDEFLATE_LIBRARY deflate)
 if(NOT LIBDEFLATE_INCLUDE_DIR OR NOT LIBDEFLATE_LIBRARY)
@@ -8,56 +10,79 @@ if(NOT LIBDEFLATE_INCLUDE_DIR OR NOT LIBDEFLATE_LIBRARY)
                       "package libdeflate-dev (scripts/setup.sh does)")
 endif()
 
-add_library(rdpn_render
-  anchors.cc
-  camera_sampler.cc
-  contact_sheet.cc
-  atomic_file.cc
-  bop_io.cc
-  camera.cc
-  dataset_labels.cc
-  dataset_writer.cc
-  error.cc
-  flying_dataset.cc
-  gt_info.cc
-  image_io.cc
-  png_gray.cc
-  json_io.cc
-  label_file.cc
-  label_renderer.cc
-  materials.cc
-  mesh_import.cc
-  model_info.cc
-  object_db.cc
-  pbr_renderer.cc
-  physics.cc
-  placement.cc
-  ply_writer.cc
-  procedural_shapes.cc
-  procedural_texture.cc
-  ray_caster.cc
-  recipe.cc
-  recipe_dataset.cc
-  run_deflate.cc
-  scene_sampler.cc
-  sensor_noise.cc
-  shading.cc
-  verify.cc
-  verify_report.cc
-  visibility_row.cc
-)
-# The bop19 row test vectorises only when sqrt need not set errno (its results are the same).
-set_source_files_properties(visibility_row.cc PROPERTIES COMPILE_OPTIONS -fno-math-errno)
-target_include_directories(rdpn_render PUBLIC ${PROJECT_SOURCE_DIR})
-target_compile_options(rdpn_render PRIVATE ${RDPN_WARNINGS})
-target_link_libraries(rdpn_render
-  PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json opencv_core opencv_imgproc opencv_imgcodecs
-  PRIVATE embree assimp::assimp OpenEXR::OpenEXR TBB::tbb yaml-cpp ${BULLET_LIBRARIES}
-          ${LIBDEFLATE_LIBRARY})
-target_include_directories(rdpn_render SYSTEM PRIVATE ${BULLET_INCLUDE_DIRS}
-                           ${LIBDEFLATE_INCLUDE_DIR})
+# util: errors, randomness and seeds, progress, atomic files, JSON and YAML reading.
+rdpn_layer(render/util rdpn_render_util
+  SOURCES util/atomic_file.cc util/error.cc util/json_io.cc
+  LINK Eigen3::Eigen nlohmann_json::nlohmann_json)
 
-add_executable(rdpn-render
+# io/codec: byte-level encoders and decoders (deflate of runs, grayscale PNG).
+rdpn_layer(render/io/codec rdpn_render_codec
+  SOURCES io/codec/png_gray.cc io/codec/run_deflate.cc
+  DEPENDS render/util
+  PRIVATE_LINK ${LIBDEFLATE_LIBRARY})
+target_include_directories(rdpn_render_codec SYSTEM PRIVATE ${LIBDEFLATE_INCLUDE_DIR})
+
+# geometry: cameras, poses, meshes, anchors (mm, OpenCV camera frame).
+rdpn_layer(render/geometry rdpn_render_geometry
+  SOURCES geometry/anchors.cc geometry/camera.cc
+  DEPENDS render/util)
+
+# io: BOP files, images, label files.
+rdpn_layer(render/io rdpn_render_io
+  SOURCES io/bop_io.cc io/image_io.cc io/label_file.cc
+  DEPENDS render/geometry render/io/codec
+  LINK opencv_core opencv_imgproc opencv_imgcodecs
+  PRIVATE_LINK OpenEXR::OpenEXR TBB::tbb)
+
+# models: mesh import, the object database, models_info.json, PLY output.
+rdpn_layer(render/models rdpn_render_models
+  SOURCES models/mesh_import.cc models/model_info.cc models/object_db.cc models/ply_writer.cc
+  DEPENDS render/io
+  PRIVATE_LINK assimp::assimp TBB::tbb)
+
+# raycast: Embree, the exact label pass, scene_gt_info, visibility rules.
+rdpn_layer(render/raycast rdpn_render_raycast
+  SOURCES raycast/gt_info.cc raycast/label_renderer.cc raycast/ray_caster.cc
+          raycast/visibility_row.cc
+  DEPENDS render/models
+  PRIVATE_LINK embree TBB::tbb)
+# The bop19 row test vectorises only when sqrt need not set errno (its results are the same).
+set_source_files_properties(raycast/visibility_row.cc PROPERTIES COMPILE_OPTIONS -fno-math-errno)
+
+# appearance: the PBR-like integrator, materials, textures, shading, sensor noise.
+rdpn_layer(render/appearance rdpn_render_appearance
+  SOURCES appearance/materials.cc appearance/pbr_renderer.cc appearance/procedural_texture.cc
+          appearance/sensor_noise.cc appearance/shading.cc
+  DEPENDS render/raycast
+  PRIVATE_LINK TBB::tbb)
+
+# verify: label checks, the verifier, its table and report, the contact sheet.
+rdpn_layer(render/verify rdpn_render_verify
+  SOURCES verify/contact_sheet.cc verify/verify.cc verify/verify_report.cc
+  DEPENDS render/raycast
+  PRIVATE_LINK TBB::tbb)
+
+# scene: recipes, placement, physics, procedural shapes, cameras.
+rdpn_layer(render/scene rdpn_render_scene
+  SOURCES scene/camera_sampler.cc scene/physics.cc scene/placement.cc scene/procedural_shapes.cc
+          scene/recipe.cc scene/scene_sampler.cc
+  DEPENDS render/appearance
+  PRIVATE_LINK yaml-cpp ${BULLET_LIBRARIES})
+target_include_directories(rdpn_render_scene SYSTEM PRIVATE ${BULLET_INCLUDE_DIRS})
+
+# dataset: the dataset pipelines (recipe scenes, flying scenes), the labels job, the writer.
+rdpn_layer(render/dataset rdpn_render_dataset
+  SOURCES dataset/dataset_labels.cc dataset/dataset_writer.cc dataset/flying_dataset.cc
+          dataset/recipe_dataset.cc
+  DEPENDS render/scene
+  PRIVATE_LINK TBB::tbb)
+
+# The whole renderer library.
+add_library(rdpn_render INTERFACE)
+target_link_libraries(rdpn_render INTERFACE rdpn_render_dataset rdpn_render_verify)
+
+# cli: the rdpn-render subcommands.
+set(RDPN_RENDER_CLI_SOURCES
   cli/labels_command.cc
   cli/main.cc
   cli/models_command.cc
@@ -65,5 +90,9 @@ add_executable(rdpn-render
   cli/scenes_command.cc
   cli/verify_command.cc
 )
+rdpn_layer(render/cli rdpn_render_cli
+  CHECK ${RDPN_RENDER_CLI_SOURCES}
+  DEPENDS render/dataset render/verify)
+add_executable(rdpn-render ${RDPN_RENDER_CLI_SOURCES})
 target_compile_options(rdpn-render PRIVATE ${RDPN_WARNINGS})
-target_link_libraries(rdpn-render PRIVATE rdpn_render CLI11::CLI11 TBB::tbb)
+target_link_libraries(rdpn-render PRIVATE rdpn_render_cli CLI11::CLI11 TBB::tbb)

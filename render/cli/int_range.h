@@ -4,7 +4,7 @@
 #include <string>
 #include <utility>
 
-#include "render/error.h"
+#include "render/util/error.h"
 
 namespace rdpn::cli {
 

@@ -1,5 +1,5 @@
 // rdpn-render labels: renders mask/, mask_visib/, scene_gt_info.json and the label files of an
-// existing BOP split at its ground-truth poses (render/dataset_labels.h).
+// existing BOP split at its ground-truth poses (render/dataset/dataset_labels.h).
 #include <tbb/global_control.h>
 
 #include <algorithm>
@@ -8,9 +8,9 @@
 #include <string>
 
 #include "render/cli/commands.h"
-#include "render/dataset_labels.h"
-#include "render/error.h"
-#include "render/progress.h"
+#include "render/dataset/dataset_labels.h"
+#include "render/util/error.h"
+#include "render/util/progress.h"
 
 namespace rdpn::cli {
 namespace {

@@ -5,7 +5,7 @@
 #include <map>
 
 #include "render/cli/commands.h"
-#include "render/error.h"
+#include "render/util/error.h"
 
 int main(int argc, char** argv) {
   CLI::App app{"rdpn-render: exact RGB-D data and RDPN labels in the BOP format"};

@@ -15,10 +15,10 @@
 #include <vector>
 
 #include "render/cli/commands.h"
-#include "render/error.h"
-#include "render/json_io.h"
-#include "render/mesh.h"
-#include "render/object_db.h"
+#include "render/geometry/mesh.h"
+#include "render/models/object_db.h"
+#include "render/util/error.h"
+#include "render/util/json_io.h"
 
 namespace rdpn::cli {
 namespace {

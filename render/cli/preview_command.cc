@@ -4,7 +4,7 @@
 #include <memory>
 
 #include "render/cli/commands.h"
-#include "render/contact_sheet.h"
+#include "render/verify/contact_sheet.h"
 
 namespace rdpn::cli {
 

@@ -9,11 +9,11 @@
 
 #include "render/cli/commands.h"
 #include "render/cli/int_range.h"
-#include "render/error.h"
-#include "render/flying_dataset.h"
-#include "render/progress.h"
-#include "render/recipe.h"
-#include "render/recipe_dataset.h"
+#include "render/dataset/flying_dataset.h"
+#include "render/dataset/recipe_dataset.h"
+#include "render/scene/recipe.h"
+#include "render/util/error.h"
+#include "render/util/progress.h"
 
 namespace rdpn::cli {
 namespace {

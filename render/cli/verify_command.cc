@@ -11,8 +11,8 @@
 
 #include "render/cli/commands.h"
 #include "render/cli/int_range.h"
-#include "render/error.h"
-#include "render/verify.h"
+#include "render/util/error.h"
+#include "render/verify/verify.h"
 
 namespace rdpn::cli {
 namespace {

@@ -17,11 +17,11 @@
 
 #include <tbb/global_control.h>
 
-#include "render/bop_io.h"
-#include "render/dataset_writer.h"
-#include "render/label_renderer.h"
-#include "render/object_db.h"
-#include "render/shading.h"
+#include "render/appearance/shading.h"
+#include "render/dataset/dataset_writer.h"
+#include "render/io/bop_io.h"
+#include "render/models/object_db.h"
+#include "render/raycast/label_renderer.h"
 
 namespace fs = std::filesystem;
 using Clock = std::chrono::steady_clock;

@@ -1,5 +1,5 @@
-// Benchmark of `rdpn-render labels` (render/dataset_labels.h) on the 8 LM-O models at 640 x 480:
-// the 100 real frames of LM-O test scene 2 (../shared/data/lmo/conformance: GT poses and
+// Benchmark of `rdpn-render labels` (render/dataset/dataset_labels.h) on the 8 LM-O models at 640 x
+// 480: the 100 real frames of LM-O test scene 2 (../shared/data/lmo/conformance: GT poses and
 // cameras) copied into a temporary BOP split and labelled with every output written (mask/,
 // mask_visib/, labels/, scene_gt_info.json). Prints
 //   - images per second of whole runs (DatasetLabeler, `threads` worker threads), median over
@@ -30,13 +30,13 @@
 #include <string>
 #include <vector>
 
-#include "render/bop_io.h"
-#include "render/dataset_labels.h"
-#include "render/image_io.h"
-#include "render/label_file.h"
-#include "render/label_renderer.h"
-#include "render/object_db.h"
-#include "render/png_gray.h"
+#include "render/dataset/dataset_labels.h"
+#include "render/io/bop_io.h"
+#include "render/io/codec/png_gray.h"
+#include "render/io/image_io.h"
+#include "render/io/label_file.h"
+#include "render/models/object_db.h"
+#include "render/raycast/label_renderer.h"
 
 namespace fs = std::filesystem;
 

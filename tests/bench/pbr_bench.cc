@@ -26,11 +26,11 @@
 #include <string>
 #include <vector>
 
-#include "render/bop_io.h"
-#include "render/label_renderer.h"
-#include "render/materials.h"
-#include "render/object_db.h"
-#include "render/pbr_renderer.h"
+#include "render/appearance/materials.h"
+#include "render/appearance/pbr_renderer.h"
+#include "render/io/bop_io.h"
+#include "render/models/object_db.h"
+#include "render/raycast/label_renderer.h"
 
 namespace fs = std::filesystem;
 using Clock = std::chrono::steady_clock;

@@ -19,10 +19,10 @@
 #include <filesystem>
 #include <string>
 
-#include "render/dataset_writer.h"
-#include "render/error.h"
-#include "render/recipe.h"
-#include "render/recipe_dataset.h"
+#include "render/dataset/dataset_writer.h"
+#include "render/dataset/recipe_dataset.h"
+#include "render/scene/recipe.h"
+#include "render/util/error.h"
 
 namespace fs = std::filesystem;
 using Clock = std::chrono::steady_clock;

@@ -7,8 +7,8 @@
 #include <set>
 #include <string>
 
-#include "render/anchors.h"
-#include "render/error.h"
+#include "render/geometry/anchors.h"
+#include "render/util/error.h"
 
 namespace rdpn {
 namespace {

@@ -1,4 +1,4 @@
-#include "render/bop_io.h"
+#include "render/io/bop_io.h"
 
 #include <gtest/gtest.h>
 
@@ -8,9 +8,9 @@
 #include <random>
 #include <string>
 
-#include "render/atomic_file.h"
-#include "render/error.h"
-#include "render/json_io.h"
+#include "render/util/atomic_file.h"
+#include "render/util/error.h"
+#include "render/util/json_io.h"
 #include "tests/render/error_of.h"
 #include "tests/render/test_paths.h"
 

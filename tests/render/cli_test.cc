@@ -6,7 +6,7 @@
 #include <cstdio>
 #include <fstream>
 
-#include "render/object_db.h"
+#include "render/models/object_db.h"
 #include "tests/render/test_meshes.h"
 #include "tests/render/test_paths.h"
 

@@ -4,7 +4,7 @@
 
 #include <cmath>
 
-#include "render/label_renderer.h"
+#include "render/raycast/label_renderer.h"
 #include "tests/render/test_meshes.h"
 
 namespace rdpn {

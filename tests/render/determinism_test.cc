@@ -7,7 +7,7 @@
 #include <map>
 #include <sstream>
 
-#include "render/object_db.h"
+#include "render/models/object_db.h"
 #include "tests/render/test_meshes.h"
 #include "tests/render/test_paths.h"
 

@@ -4,9 +4,9 @@
 
 #include <cmath>
 
-#include "render/gt_info.h"
-#include "render/label_renderer.h"
-#include "render/scene_sampler.h"
+#include "render/raycast/gt_info.h"
+#include "render/raycast/label_renderer.h"
+#include "render/scene/scene_sampler.h"
 #include "tests/render/test_meshes.h"
 #include "tests/render/test_paths.h"
 

@@ -4,7 +4,7 @@
 
 #include <string>
 
-#include "render/error.h"
+#include "render/util/error.h"
 
 namespace rdpn::test {
 

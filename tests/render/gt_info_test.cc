@@ -1,8 +1,8 @@
 // scene_gt_info on a hand-made truncated and occluded case with exact pixel answers.
 #include <gtest/gtest.h>
 
-#include "render/gt_info.h"
-#include "render/label_renderer.h"
+#include "render/raycast/gt_info.h"
+#include "render/raycast/label_renderer.h"
 #include "tests/render/test_meshes.h"
 
 namespace rdpn {

@@ -1,4 +1,4 @@
-#include "render/image_io.h"
+#include "render/io/image_io.h"
 
 #include <gtest/gtest.h>
 #include <zlib.h>
@@ -11,9 +11,9 @@
 #include <opencv2/imgproc.hpp>
 #include <string>
 
-#include "render/atomic_file.h"
-#include "render/error.h"
-#include "render/png_gray.h"
+#include "render/io/codec/png_gray.h"
+#include "render/util/atomic_file.h"
+#include "render/util/error.h"
 #include "tests/render/error_of.h"
 #include "tests/render/test_paths.h"
 

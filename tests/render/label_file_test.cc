@@ -1,4 +1,4 @@
-#include "render/label_file.h"
+#include "render/io/label_file.h"
 
 #include <gtest/gtest.h>
 
@@ -12,8 +12,8 @@
 #include <random>
 #include <string>
 
-#include "render/atomic_file.h"
-#include "render/error.h"
+#include "render/util/atomic_file.h"
+#include "render/util/error.h"
 #include "tests/render/error_of.h"
 #include "tests/render/test_paths.h"
 

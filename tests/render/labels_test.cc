@@ -1,4 +1,4 @@
-// rdpn-render labels (render/dataset_labels.h): label files of existing BOP splits.
+// rdpn-render labels (render/dataset/dataset_labels.h): label files of existing BOP splits.
 #include <gtest/gtest.h>
 #include <unistd.h>
 
@@ -14,15 +14,15 @@
 #include <map>
 #include <sstream>
 
-#include "render/bop_io.h"
-#include "render/dataset_labels.h"
-#include "render/error.h"
-#include "render/gt_info.h"
-#include "render/image_io.h"
-#include "render/json_io.h"
-#include "render/label_file.h"
-#include "render/label_renderer.h"
-#include "render/object_db.h"
+#include "render/dataset/dataset_labels.h"
+#include "render/io/bop_io.h"
+#include "render/io/image_io.h"
+#include "render/io/label_file.h"
+#include "render/models/object_db.h"
+#include "render/raycast/gt_info.h"
+#include "render/raycast/label_renderer.h"
+#include "render/util/error.h"
+#include "render/util/json_io.h"
 #include "tests/render/error_of.h"
 #include "tests/render/test_meshes.h"
 #include "tests/render/test_paths.h"

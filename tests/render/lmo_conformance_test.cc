@@ -6,9 +6,9 @@
 #include <algorithm>
 #include <cmath>
 
-#include "render/bop_io.h"
-#include "render/label_renderer.h"
-#include "render/object_db.h"
+#include "render/io/bop_io.h"
+#include "render/models/object_db.h"
+#include "render/raycast/label_renderer.h"
 #include "tests/render/test_paths.h"
 
 namespace rdpn {

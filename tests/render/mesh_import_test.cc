@@ -8,8 +8,8 @@
 #include <opencv2/imgcodecs.hpp>
 #include <string>
 
-#include "render/error.h"
-#include "render/mesh.h"
+#include "render/geometry/mesh.h"
+#include "render/util/error.h"
 #include "tests/render/test_paths.h"
 
 namespace rdpn {

@@ -10,10 +10,10 @@
 #include <opencv2/imgcodecs.hpp>
 #include <random>
 
-#include "render/atomic_file.h"
-#include "render/error.h"
-#include "render/json_io.h"
-#include "render/object_db.h"
+#include "render/models/object_db.h"
+#include "render/util/atomic_file.h"
+#include "render/util/error.h"
+#include "render/util/json_io.h"
 #include "tests/render/test_paths.h"
 
 namespace rdpn {

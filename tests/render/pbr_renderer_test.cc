@@ -8,10 +8,10 @@
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
 
-#include "render/error.h"
-#include "render/materials.h"
-#include "render/pbr_renderer.h"
-#include "render/procedural_texture.h"
+#include "render/appearance/materials.h"
+#include "render/appearance/pbr_renderer.h"
+#include "render/appearance/procedural_texture.h"
+#include "render/util/error.h"
 #include "tests/render/test_meshes.h"
 #include "tests/render/test_paths.h"
 

@@ -6,11 +6,11 @@
 
 #include <cmath>
 
-#include "render/error.h"
-#include "render/physics.h"
-#include "render/placement.h"
-#include "render/procedural_shapes.h"
-#include "render/random.h"
+#include "render/scene/physics.h"
+#include "render/scene/placement.h"
+#include "render/scene/procedural_shapes.h"
+#include "render/util/error.h"
+#include "render/util/random.h"
 #include "tests/render/test_meshes.h"
 
 namespace rdpn {

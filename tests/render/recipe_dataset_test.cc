@@ -17,11 +17,11 @@
 #include <sstream>
 #include <thread>
 
-#include "render/image_io.h"
-#include "render/label_file.h"
-#include "render/object_db.h"
-#include "render/recipe.h"
-#include "render/recipe_dataset.h"
+#include "render/dataset/recipe_dataset.h"
+#include "render/io/image_io.h"
+#include "render/io/label_file.h"
+#include "render/models/object_db.h"
+#include "render/scene/recipe.h"
 #include "tests/render/test_meshes.h"
 #include "tests/render/test_paths.h"
 

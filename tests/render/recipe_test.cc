@@ -4,8 +4,8 @@
 
 #include <fstream>
 
-#include "render/error.h"
-#include "render/recipe.h"
+#include "render/scene/recipe.h"
+#include "render/util/error.h"
 #include "tests/render/test_paths.h"
 
 namespace rdpn {

@@ -1,6 +1,6 @@
 // run_deflate.h: the streams are valid zlib streams of their input (inflated with zlib) for runs
 // of every length around the match limits, literals, mixed data and the empty input.
-#include "render/run_deflate.h"
+#include "render/io/codec/run_deflate.h"
 
 #include <gtest/gtest.h>
 #include <zlib.h>

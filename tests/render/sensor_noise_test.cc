@@ -7,7 +7,7 @@
 #include <cmath>
 #include <set>
 
-#include "render/sensor_noise.h"
+#include "render/appearance/sensor_noise.h"
 
 namespace rdpn {
 namespace {

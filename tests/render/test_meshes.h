@@ -1,6 +1,6 @@
 #pragma once
 // Analytic test meshes (object frame, mm) and models made from them.
-#include "render/object_db.h"
+#include "render/models/object_db.h"
 
 namespace rdpn::test {
 

@@ -13,15 +13,15 @@
 #include <opencv2/core.hpp>
 #include <string>
 
-#include "render/anchors.h"
-#include "render/bop_io.h"
-#include "render/dataset_writer.h"
-#include "render/error.h"
-#include "render/image_io.h"
-#include "render/label_file.h"
-#include "render/label_renderer.h"
-#include "render/object_db.h"
-#include "render/verify.h"
+#include "render/dataset/dataset_writer.h"
+#include "render/geometry/anchors.h"
+#include "render/io/bop_io.h"
+#include "render/io/image_io.h"
+#include "render/io/label_file.h"
+#include "render/models/object_db.h"
+#include "render/raycast/label_renderer.h"
+#include "render/util/error.h"
+#include "render/verify/verify.h"
 #include "tests/render/test_paths.h"
 
 namespace rdpn {

@@ -12,7 +12,7 @@ target_compile_options(rdpn_eval_tests PRIVATE ${RDPN_WARNINGS})
 target_compile_definitions(rdpn_eval_tests PRIVATE
   RDPN_SOURCE_DIR="${PROJECT_SOURCE_DIR}" RDPN_SHARED_DIR="${RDPN_SHARED_DIR}"
   RDPN_RENDER_BINARY="$<TARGET_FILE:rdpn-render>")
-target_link_libraries(rdpn_eval_tests PRIVATE rdpn_report rdpn_metrics GTest::gtest GTest::gtest_main)
+target_link_libraries(rdpn_eval_tests PRIVATE rdpn_train_report rdpn_train_fit GTest::gtest GTest::gtest_main)
 gtest_discover_tests(rdpn_eval_tests DISCOVERY_TIMEOUT 60)
 
 # LibTorch's imported targets are directory-scoped: find them here too.
@@ -21,6 +21,7 @@ find_package(Torch REQUIRED)
 add_executable(rdpn_train_tests
   dense_pose_fit_test.cc
   eval_test.cc
+  head_phase_test.cc
   geometry_test.cc
   losses_test.cc
   net_test.cc
@@ -34,6 +35,6 @@ target_compile_definitions(rdpn_train_tests PRIVATE
   RDPN_RENDER_BINARY="$<TARGET_FILE:rdpn-render>"
   RDPN_TRAIN_BINARY="$<TARGET_FILE:rdpn-train>")
 target_link_libraries(rdpn_train_tests PRIVATE rdpn_train GTest::gtest GTest::gtest_main)
-target_precompile_headers(rdpn_train_tests REUSE_FROM rdpn_train)
+target_precompile_headers(rdpn_train_tests REUSE_FROM rdpn_train_data)
 add_dependencies(rdpn_train_tests rdpn-render rdpn-train)
 gtest_discover_tests(rdpn_train_tests DISCOVERY_TIMEOUT 120)

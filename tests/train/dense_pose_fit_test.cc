@@ -1,8 +1,8 @@
-// The depth fit's ICP stage (train/dense_pose_fit.h) on a scene with a known answer: an
+// The depth fit's ICP stage (train/estimate/dense_pose_fit.h) on a scene with a known answer: an
 // asymmetric object seen by a pinhole camera, the network's only guess (the pose head's) turned
 // 180 degrees. ICP from that guess stays in its wrong basin; the starts spread over SO(3) and
 // the score over the observed depth find the true pose.
-#include "train/dense_pose_fit.h"
+#include "train/estimate/dense_pose_fit.h"
 
 #include <gtest/gtest.h>
 

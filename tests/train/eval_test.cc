@@ -10,17 +10,17 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
-#include "render/bop_io.h"
+#include "render/io/bop_io.h"
 #include "tests/train/test_data.h"
-#include "train/baseline_estimator.h"
-#include "train/dataset.h"
-#include "train/eval_report.h"
-#include "train/evaluation.h"
-#include "train/infer.h"
-#include "train/network_estimator.h"
-#include "train/pose_encoding.h"
+#include "train/data/pose_encoding.h"
+#include "train/estimate/baseline_estimator.h"
+#include "train/estimate/network_estimator.h"
+#include "train/eval/eval_report.h"
+#include "train/eval/evaluation.h"
+#include "train/eval/infer.h"
 #include "train/report/bop_results.h"
-#include "train/trainer.h"
+#include "train/training/dataset.h"
+#include "train/training/trainer.h"
 
 namespace rdpn::train {
 namespace {

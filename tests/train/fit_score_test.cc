@@ -1,14 +1,14 @@
-// The ICP score of the depth fit (train/fit_score.h) on a scene with a known answer: a box
+// The ICP score of the depth fit (train/fit/fit_score.h) on a scene with a known answer: a box
 // whose two halves have different colours, seen at its true pose and turned 180 degrees about
 // its long axis's normal, which puts the same surface on the same depth but the colours the
 // other way round.
-#include "train/fit_score.h"
+#include "train/fit/fit_score.h"
 
 #include <gtest/gtest.h>
 
 #include <Eigen/Geometry>
 
-#include "render/random.h"
+#include "render/util/random.h"
 
 namespace rdpn::train {
 namespace {

@@ -5,10 +5,10 @@
 #include <Eigen/Geometry>
 #include <opencv2/core.hpp>
 
-#include "render/camera.h"
-#include "render/random.h"
-#include "train/crop.h"
-#include "train/pose_encoding.h"
+#include "render/geometry/camera.h"
+#include "render/util/random.h"
+#include "train/data/crop.h"
+#include "train/data/pose_encoding.h"
 
 namespace rdpn::train {
 namespace {

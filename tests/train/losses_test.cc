@@ -5,9 +5,9 @@
 #include <Eigen/Geometry>
 #include <cmath>
 
-#include "render/object_db.h"
-#include "train/losses.h"
-#include "train/object_table.h"
+#include "render/models/object_db.h"
+#include "train/data/object_table.h"
+#include "train/training/losses.h"
 
 namespace rdpn::train {
 namespace {

@@ -7,8 +7,8 @@
 #include <limits>
 #include <random>
 
-#include "render/error.h"
-#include "render/label_renderer.h"
+#include "render/raycast/label_renderer.h"
+#include "render/util/error.h"
 #include "tests/render/test_meshes.h"
 #include "tests/render/test_paths.h"
 #include "train/metrics/accuracy.h"

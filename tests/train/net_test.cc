@@ -4,7 +4,7 @@
 
 #include <sstream>
 
-#include "train/net.h"
+#include "train/model/net.h"
 
 namespace rdpn::train {
 namespace {

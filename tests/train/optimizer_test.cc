@@ -4,7 +4,7 @@
 #include <cmath>
 #include <sstream>
 
-#include "train/optimizer.h"
+#include "train/training/optimizer.h"
 
 namespace rdpn::train {
 namespace {

@@ -8,9 +8,9 @@
 #include <set>
 #include <sstream>
 
-#include "render/error.h"
-#include "render/label_renderer.h"
-#include "render/object_db.h"
+#include "render/models/object_db.h"
+#include "render/raycast/label_renderer.h"
+#include "render/util/error.h"
 #include "tests/render/error_of.h"
 #include "tests/render/test_meshes.h"
 #include "tests/render/test_paths.h"

@@ -1,12 +1,12 @@
-// Rigid fits with known answers (train/rigid_fit.h): exact recovery from clean pairs, the
+// Rigid fits with known answers (train/fit/rigid_fit.h): exact recovery from clean pairs, the
 // degenerate cases, RANSAC under 40 % wrong pairs, distinct hypotheses, and ICP's convergence.
-#include "train/rigid_fit.h"
+#include "train/fit/rigid_fit.h"
 
 #include <gtest/gtest.h>
 
 #include <Eigen/Geometry>
 
-#include "render/random.h"
+#include "render/util/random.h"
 #include "tests/train/test_surfaces.h"
 #include "train/metrics/pose_error.h"
 

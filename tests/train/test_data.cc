@@ -5,7 +5,7 @@
 
 #include <cstdlib>
 
-#include "render/error.h"
+#include "render/util/error.h"
 
 namespace rdpn::train::test {
 namespace fs = std::filesystem;

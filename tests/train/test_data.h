@@ -4,7 +4,7 @@
 #include <filesystem>
 #include <string>
 
-#include "train/config.h"
+#include "train/training/config.h"
 
 namespace rdpn::train::test {
 

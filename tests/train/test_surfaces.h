@@ -4,7 +4,7 @@
 #include <cstdint>
 #include <vector>
 
-#include "render/random.h"
+#include "render/util/random.h"
 
 namespace rdpn::train {
 

@@ -8,26 +8,21 @@
 #include <cstdio>
 #include <fstream>
 
-#include "render/error.h"
-#include "render/random.h"
+#include "render/util/error.h"
+#include "render/util/random.h"
 #include "tests/train/test_data.h"
-#include "train/checkpoint.h"
-#include "train/config.h"
-#include "train/dataset.h"
-#include "train/loader.h"
-#include "train/trainer.h"
+#include "train/training/checkpoint.h"
+#include "train/training/config.h"
+#include "train/training/dataset.h"
+#include "train/training/loader.h"
+#include "train/training/trainer.h"
 
 namespace rdpn::train {
 namespace {
 namespace fs = std::filesystem;
 
 SampleOptions sample_options(const TrainConfig& c) {
-  SampleOptions s;
-  s.input_size = c.model.input_size;
-  s.k_crop = c.model.k_crop;
-  s.zoom = c.zoom;
-  s.augment = c.augment;
-  return s;
+  return c.sample_options();
 }
 
 TEST(Dataset, SamplesAgreeWithTheirLabels) {
@@ -54,7 +49,8 @@ TEST(Dataset, SamplesAgreeWithTheirLabels) {
       EXPECT_LT((sum - s.coord[c3].masked_select(visible)).abs().max().item<double>(), 1e-5);
     }
     // The camera xyz at visible pixels lies about the object's translation (within a diameter).
-    const double z = (s.xyz_out[2].masked_select(visible)).mean().item<double>() * 1000.0;
+    const double zoom = c.xyz_zoom ? c.model.input_size / s.box[2].item<double>() : 1.0;
+    const double z = (s.xyz_out[2].masked_select(visible)).mean().item<double>() * 1000.0 * zoom;
     EXPECT_NEAR(z, s.t_mm[2].item<double>(), 200.0);
   }
   // With an Rng the sample is deterministic for the same seed and stream.
@@ -80,6 +76,9 @@ TEST(Dataset, TargetCoordinatesAtTheGtPoseMeetTheCameraXyzMap) {
     const ObjectEntry& object = dataset.objects().entries.at(s.obj_row);
     const auto coord = s.coord.accessor<float, 3>(), xyz = s.xyz_out.accessor<float, 3>();
     const auto mask = s.mask.accessor<float, 3>();
+    // Camera xyz in mm: the input unit times the zoom ratio n / side (xyz_input: zoom).
+    const double side = s.box[2].item<double>();
+    const double to_mm = c.xyz_scale_mm * (c.xyz_zoom ? c.model.input_size / side : 1.0);
     std::vector<double> errors;
     for (int64_t y = 0; y < coord.size(1); ++y)
       for (int64_t x = 0; x < coord.size(2); ++x) {
@@ -88,7 +87,7 @@ TEST(Dataset, TargetCoordinatesAtTheGtPoseMeetTheCameraXyzMap) {
         for (int a = 0; a < 3; ++a)
           obj[a] = coord[a][y][x] * object.scale_mm[a] + object.centre_mm[a];
         const Eigen::Vector3d cam(xyz[0][y][x], xyz[1][y][x], xyz[2][y][x]);
-        errors.push_back((pose.apply(obj) - cam * c.xyz_scale_mm).norm());
+        errors.push_back((pose.apply(obj) - cam * to_mm).norm());
       }
     ASSERT_GT(errors.size(), 10u) << "instance " << i;
     std::nth_element(errors.begin(), errors.begin() + errors.size() / 2, errors.end());

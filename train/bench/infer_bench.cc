@@ -9,12 +9,12 @@
 #include <cstdio>
 #include <string>
 
-#include "render/bop_io.h"
-#include "render/error.h"
-#include "train/net.h"
-#include "train/network_estimator.h"
-#include "train/omp_wait_policy.h"
-#include "train/rgbd_io.h"
+#include "render/io/bop_io.h"
+#include "render/util/error.h"
+#include "train/data/rgbd_io.h"
+#include "train/estimate/network_estimator.h"
+#include "train/model/net.h"
+#include "train/model/omp_wait_policy.h"
 
 namespace {
 using namespace rdpn;

@@ -16,7 +16,7 @@
 #include <string>
 #include <vector>
 
-#include "render/mesh.h"
+#include "render/geometry/mesh.h"
 #include "train/metrics/pose_error.h"
 #include "train/metrics/symmetry.h"
 

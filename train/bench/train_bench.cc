@@ -11,12 +11,13 @@
 #include <string>
 #include <vector>
 
-#include "train/config.h"
-#include "train/losses.h"
-#include "train/net.h"
-#include "train/omp_wait_policy.h"
-#include "train/optimizer.h"
-#include "train/trainer.h"
+#include "train/model/net.h"
+#include "train/model/omp_wait_policy.h"
+#include "train/model/torch_threads.h"
+#include "train/training/config.h"
+#include "train/training/losses.h"
+#include "train/training/optimizer.h"
+#include "train/training/trainer.h"
 
 namespace {
 using namespace rdpn::train;

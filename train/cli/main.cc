@@ -16,16 +16,17 @@
 #include <string>
 #include <vector>
 
-#include "render/error.h"
-#include "train/baseline_estimator.h"
-#include "train/config.h"
-#include "train/eval_report.h"
-#include "train/evaluation.h"
-#include "train/infer.h"
-#include "train/net.h"
-#include "train/network_estimator.h"
-#include "train/omp_wait_policy.h"
-#include "train/trainer.h"
+#include "render/util/error.h"
+#include "train/estimate/baseline_estimator.h"
+#include "train/estimate/network_estimator.h"
+#include "train/eval/eval_report.h"
+#include "train/eval/evaluation.h"
+#include "train/eval/infer.h"
+#include "train/model/net.h"
+#include "train/model/omp_wait_policy.h"
+#include "train/model/torch_threads.h"
+#include "train/training/config.h"
+#include "train/training/trainer.h"
 
 namespace {
 

@@ -4,7 +4,7 @@
 #include <cmath>
 #include <limits>
 
-#include "render/error.h"
+#include "render/util/error.h"
 
 namespace rdpn::metrics {
 namespace {

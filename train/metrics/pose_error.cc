@@ -8,7 +8,7 @@
 #include <numeric>
 #include <string>
 
-#include "render/error.h"
+#include "render/util/error.h"
 
 namespace rdpn::metrics {
 namespace {

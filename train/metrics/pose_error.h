@@ -1,14 +1,14 @@
 #pragma once
 // Pose errors of one estimate against the ground truth (bop_toolkit pose_error: re, te, add, adi,
 // mssd, mspd). Poses map model to camera (X_cam = R X_obj + t), lengths in mm, projections in
-// pixels with the project's pixel-centre convention (render/camera.h).
+// pixels with the project's pixel-centre convention (render/geometry/camera.h).
 #include <Eigen/Core>
 #include <memory>
 #include <vector>
 
-#include "render/camera.h"
-#include "render/mesh.h"
-#include "render/pose.h"
+#include "render/geometry/camera.h"
+#include "render/geometry/mesh.h"
+#include "render/geometry/pose.h"
 
 namespace rdpn::metrics {
 

@@ -3,7 +3,7 @@
 #include <cmath>
 #include <string>
 
-#include "render/error.h"
+#include "render/util/error.h"
 
 namespace rdpn::metrics {
 namespace {

@@ -3,8 +3,8 @@
 // pose errors (MSSD, MSPD) use them. All transforms act in the object frame, lengths in mm.
 #include <vector>
 
-#include "render/object_db.h"
-#include "render/pose.h"
+#include "render/geometry/pose.h"
+#include "render/models/object_db.h"
 
 namespace rdpn::metrics {
 

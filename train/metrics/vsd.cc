@@ -3,8 +3,8 @@
 #include <cmath>
 #include <string>
 
-#include "render/error.h"
-#include "render/label_renderer.h"
+#include "render/raycast/label_renderer.h"
+#include "render/util/error.h"
 
 namespace rdpn::metrics {
 namespace {

@@ -2,11 +2,11 @@
 // Visible Surface Discrepancy (BOP's VSD, bop_toolkit pose_error.vsd with the 'step' cost and
 // the 'bop19' visibility). Depth maps are camera z in mm, row-major k.width x k.height, 0 = no
 // value; distances are compared along each pixel's ray (pixel centre (u, v) at image
-// coordinates (u, v), render/camera.h).
+// coordinates (u, v), render/geometry/camera.h).
 #include <vector>
 
-#include "render/camera.h"
-#include "render/pose.h"
+#include "render/geometry/camera.h"
+#include "render/geometry/pose.h"
 
 namespace rdpn {
 class LabelRenderer;

@@ -5,8 +5,8 @@
 #include <map>
 #include <utility>
 
-#include "render/atomic_file.h"
-#include "render/error.h"
+#include "render/util/atomic_file.h"
+#include "render/util/error.h"
 
 namespace rdpn::report {
 namespace {

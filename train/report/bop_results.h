@@ -11,7 +11,7 @@
 #include <string>
 #include <vector>
 
-#include "render/pose.h"
+#include "render/geometry/pose.h"
 
 namespace rdpn::report {
 

@@ -1,7 +1,7 @@
 #pragma once
 // Accuracy-threshold curves (e.g. ADD(-S) accuracy against the threshold) as a PNG, drawn with
-// OpenCV in the look of train/loss_plot.h: white background, grey grid, one coloured line per
-// curve, legend at the right.
+// OpenCV in the look of train/training/loss_plot.h: white background, grey grid, one coloured line
+// per curve, legend at the right.
 #include <filesystem>
 #include <opencv2/core.hpp>
 #include <string>

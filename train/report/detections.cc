@@ -5,8 +5,8 @@
 #include <string>
 #include <tuple>
 
-#include "render/error.h"
-#include "render/json_io.h"
+#include "render/util/error.h"
+#include "render/util/json_io.h"
 
 namespace rdpn::report {
 namespace {

@@ -5,8 +5,8 @@
 #include <opencv2/imgproc.hpp>
 #include <set>
 
-#include "render/error.h"
-#include "render/image_io.h"
+#include "render/io/image_io.h"
+#include "render/util/error.h"
 
 namespace rdpn::report {
 namespace {

@@ -7,9 +7,9 @@
 #include <string>
 #include <vector>
 
-#include "render/camera.h"
-#include "render/label_renderer.h"
-#include "render/pose.h"
+#include "render/geometry/camera.h"
+#include "render/geometry/pose.h"
+#include "render/raycast/label_renderer.h"
 
 namespace rdpn::report {
 

@@ -1,0 +1,694 @@
+#include "render/dataset/dataset_labels.h"
+
+#include <tbb/parallel_for.h>
+
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <cstdio>
+#include <exception>
+#include <memory>
+#include <set>
+#include <system_error>
+
+#include "render/io/codec/png_gray.h"
+#include "render/io/image_io.h"
+#include "render/io/label_file.h"
+#include "render/raycast/visibility_row.h"
+#include "render/util/atomic_file.h"
+#include "render/util/error.h"
+#include "render/util/object_pool.h"
+#include "render/util/progress.h"
+
+namespace rdpn {
+namespace fs = std::filesystem;
+
+namespace {
+
+constexpr const char* kMarker = ".rdpn-labels-partial";
+
+/// The part of an amodal silhouette's canvas box that lies inside the image.
+PixelRect in_image_box(const AmodalSilhouette& amodal, int width, int height) {
+  if (amodal.px_count_all == 0) return {};
+  const auto& box = amodal.bbox_obj;
+  PixelRect rect;
+  rect.u0 = std::max(box[0], 0);
+  rect.v0 = std::max(box[1], 0);
+  rect.u1 = std::min(box[0] + box[2] + 1, width);
+  rect.v1 = std::min(box[1] + box[3] + 1, height);
+  return rect;
+}
+
+/// Throws rdpn::Error naming `file` unless a depth image of cols x rows is width x height.
+void check_depth_size(const fs::path& file, int cols, int rows, int width, int height) {
+  if (cols == width && rows == height) return;
+  throw_input_error(
+      file.string(), "size",
+      std::to_string(width) + " x " + std::to_string(height) + " (the scene's images)",
+      std::to_string(cols) + " x " + std::to_string(rows));
+}
+
+/// out[u] = float32(value u) * scale for the `width` big-endian uint16 values of `row` (a PNG
+/// row), as bop_toolkit converts a depth PNG to mm.
+void big_endian_to_mm(const uint8_t* row, int width, float scale, float* out) {
+  for (int u = 0; u < width; ++u) {
+    const int value = (row[2 * u] << 8) | row[2 * u + 1];
+    out[u] = static_cast<float>(value) * scale;
+  }
+}
+
+std::string describe_count(size_t count, const char* what) {
+  return std::to_string(count) + " " + what + (count == 1 ? "" : "s");
+}
+
+/// Names of the regular files in `dir` (empty when it does not exist).
+std::set<std::string> list_names(const fs::path& dir) {
+  std::set<std::string> names;
+  std::error_code error;
+  if (!fs::is_directory(dir, error)) return names;
+  for (const auto& entry : fs::directory_iterator(dir, error)) {
+    names.insert(entry.path().filename().string());
+  }
+  return names;
+}
+
+void remove_stale_temporaries(const fs::path& dir) {
+  std::error_code error;
+  if (!fs::is_directory(dir, error)) return;
+  std::vector<fs::path> stale;
+  for (const auto& entry : fs::directory_iterator(dir, error)) {
+    if (entry.path().filename().string().rfind(".tmp-", 0) == 0) stale.push_back(entry.path());
+  }
+  for (const fs::path& file : stale) fs::remove(file, error);
+}
+
+/// The working memory of one image of a run.
+struct ImageBuffers {
+  RenderedFrame frame;
+  std::vector<cv::Mat> visible;       // mask_visib
+  std::vector<cv::Rect> visible_box;  // per visible mask: where it may be non-zero
+  std::vector<float> measured;        // the depth PNG, mm (empty without one)
+  GrayPng depth_png;                  // the depth PNG's decoding buffers
+};
+
+cv::Rect to_cv_rect(const PixelRect& rect) {
+  return rect.empty() ? cv::Rect() : cv::Rect(rect.u0, rect.v0, rect.width(), rect.height());
+}
+
+/// Makes `masks` `count` zero CV_8U images of rows x cols: pixels held by one cv::Mat alone and
+/// of that size are reused, and then only their `boxes` (where they may be non-zero; one per
+/// mask, or none: anywhere) are cleared.
+void clear_masks(std::vector<cv::Mat>& masks, const std::vector<cv::Rect>& boxes, size_t count,
+                 int rows, int cols) {
+  masks.resize(count);
+  for (size_t i = 0; i < count; ++i) {
+    cv::Mat& mask = masks[i];
+    const bool reusable = mask.rows == rows && mask.cols == cols && mask.type() == CV_8U &&
+                          mask.isContinuous() && mask.u != nullptr && mask.u->refcount == 1;
+    if (!reusable || i >= boxes.size()) {
+      zero_image(mask, rows, cols, CV_8U);
+      continue;
+    }
+    const cv::Rect box = boxes[i] & cv::Rect(0, 0, cols, rows);
+    if (!box.empty()) mask(box).setTo(0);
+  }
+}
+
+/// partition_masks into `masks`: instance_count zero images of the labels' size; only the
+/// pixels inside `extent` (when known) are read.
+void partition_into_zeros(const LabelImage& labels, const LabelExtent& extent, int instance_count,
+                          std::vector<cv::Mat>& masks) {
+  const int width = labels.width;
+  for (int v = 0; v < labels.height; ++v) {
+    const int begin = extent.known() ? extent.begin[v] : 0;
+    const int end = extent.known() ? extent.end[v] : width;
+    const size_t row = static_cast<size_t>(v) * width;
+    for (int u = begin; u < end; ++u) {
+      const uint32_t id = labels.instance[row + u];
+      if (id == 0) continue;
+      RDPN_CHECK(static_cast<int>(id) <= instance_count) << "instance id " << id;
+      masks[id - 1].data[row + u] = 255;
+    }
+  }
+}
+
+/// hidden[(v - v0) * rect.width() + (u - u0)] = 1 (else 0) for the pixels of `rect` inside
+/// instance `id`'s silhouette where the label pass saw another instance (or none); true if any.
+bool mark_hidden(const AmodalSilhouette& amodal, const LabelImage& labels, uint32_t id,
+                 const PixelRect& rect, std::vector<uint8_t>& hidden) {
+  hidden.assign(static_cast<size_t>(rect.width()) * rect.height(), 0);
+  int any = 0;
+  for (int v = rect.v0; v < rect.v1; ++v) {
+    const uint8_t* inside = amodal.mask.ptr<uint8_t>(v) + rect.u0;
+    const uint32_t* visible_id =
+        labels.instance.data() + static_cast<size_t>(v) * labels.width + rect.u0;
+    uint8_t* out = hidden.data() + static_cast<size_t>(v - rect.v0) * rect.width();
+    for (int k = 0; k < rect.width(); ++k) {  // branch-free: vectorised
+      out[k] = (inside[k] != 0) & (visible_id[k] != id);
+      any |= out[k];
+    }
+  }
+  return any != 0;
+}
+
+/// bop19_visible_masks into `masks`: one zero image of the labels' size per instance; only the
+/// pixels inside each instance's silhouette box in the image are written.
+void bop19_into_zeros(const LabelRenderer& renderer, const Intrinsics& camera,
+                      const std::vector<GtInstance>& instances, const RenderedFrame& frame,
+                      const std::vector<float>& measured_mm, double delta_mm,
+                      std::vector<cv::Mat>& masks) {
+  const LabelImage& labels = frame.labels;
+  const int width = labels.width, height = labels.height;
+  RDPN_CHECK(measured_mm.size() == labels.pixel_count()) << "measured depth size";
+  RDPN_CHECK(frame.amodal.size() == instances.size()) << "amodal silhouettes missing";
+  RDPN_CHECK(masks.size() == instances.size()) << "masks";
+  const std::vector<MeshInstance> meshes = renderer.mesh_instances(instances);
+  const float delta = static_cast<float>(delta_mm);
+  std::vector<uint8_t> hidden;  // per pixel of the box: traced alone
+  std::vector<RayHit> alone;    // per pixel of the box: the instance alone (where hidden)
+  std::vector<float> z_model;   // one row of the box: the model depth, mm
+  for (size_t i = 0; i < instances.size(); ++i) {
+    const AmodalSilhouette& amodal = frame.amodal[i];
+    const PixelRect rect = in_image_box(amodal, width, height);
+    if (rect.empty()) continue;
+    // Silhouette pixels where another instance is in front: trace the instance alone there.
+    const bool any_hidden = mark_hidden(amodal, labels, static_cast<uint32_t>(i) + 1, rect, hidden);
+    if (any_hidden) {
+      alone.resize(std::max(alone.size(), hidden.size()));  // trace writes every hidden pixel
+      const FrameScene scene(renderer.caster(), meshes, static_cast<int>(i));
+      scene.trace(camera, rect, alone.data(), hidden.data());
+    }
+    z_model.resize(static_cast<size_t>(rect.width()));
+    for (int v = rect.v0; v < rect.v1; ++v) {
+      const size_t row = static_cast<size_t>(v) * width + static_cast<size_t>(rect.u0);
+      const size_t local = static_cast<size_t>(v - rect.v0) * rect.width();
+      std::copy_n(labels.depth_mm.data() + row, rect.width(), z_model.data());
+      for (int k = 0; any_hidden && k < rect.width(); ++k) {
+        if (hidden[local + k]) z_model[k] = alone[local + k].depth_mm;
+      }
+      bop19_visible_row(camera, rect.u0, v, rect.width(), amodal.mask.ptr<uint8_t>(v) + rect.u0,
+                        z_model.data(), measured_mm.data() + row, delta,
+                        masks[i].ptr<uint8_t>(v) + rect.u0);
+    }
+  }
+}
+
+void write_marker(const fs::path& file) {
+  write_file_atomic(file,
+                    "rdpn-render labels is writing this scene; a re-run resumes it. Remove this "
+                    "file only with the scene's label files.\n");
+}
+
+}  // namespace
+
+// --- visibility --------------------------------------------------------------------------------
+
+VisibilityMode parse_visibility_mode(const std::string& text, const std::string& where) {
+  if (text == "auto") return VisibilityMode::kAuto;
+  if (text == "bop19") return VisibilityMode::kBop19;
+  if (text == "partition") return VisibilityMode::kPartition;
+  throw_input_error(where, "", "auto, bop19 or partition", "\"" + text + "\"");
+}
+
+const char* visibility_mode_name(VisibilityMode mode) {
+  switch (mode) {
+    case VisibilityMode::kAuto:
+      return "auto";
+    case VisibilityMode::kBop19:
+      return "bop19";
+    case VisibilityMode::kPartition:
+      return "partition";
+  }
+  return "?";
+}
+
+std::vector<float> read_measured_depth(const fs::path& file, double depth_scale, int width,
+                                       int height) {
+  std::vector<float> depth;
+  GrayPng png;
+  read_measured_depth(file, depth_scale, width, height, depth, png);
+  return depth;
+}
+
+void read_measured_depth(const fs::path& file, double depth_scale, int width, int height,
+                         std::vector<float>& depth_mm, GrayPng& png) {
+  if (!(depth_scale > 0) || !std::isfinite(depth_scale)) {
+    throw_input_error(file.string(), "depth_scale", "a positive number",
+                      std::to_string(depth_scale));
+  }
+  // bop_toolkit: inout.load_depth gives float32, then depth *= depth_scale in float32.
+  const float scale = static_cast<float>(depth_scale);
+  const std::string bytes = read_file(file);
+  if (decode_gray_png(reinterpret_cast<const uint8_t*>(bytes.data()), bytes.size(), png) &&
+      png.bit_depth == 16) {
+    check_depth_size(file, png.width, png.height, width, height);
+    depth_mm.resize(static_cast<size_t>(width) * height);
+    for (int v = 0; v < height; ++v) {
+      big_endian_to_mm(png.row(v), width, scale, depth_mm.data() + static_cast<size_t>(v) * width);
+    }
+    return;
+  }
+  const cv::Mat image = decode_image(file, bytes);  // not a 16-bit grayscale PNG it takes
+  if (image.type() != CV_16UC1) {
+    throw_input_error(file.string(), "", "a single-channel uint16 depth PNG (BOP)",
+                      std::to_string(image.channels()) + " channel(s) of OpenCV depth " +
+                          std::to_string(image.depth()));
+  }
+  check_depth_size(file, image.cols, image.rows, width, height);
+  depth_mm.resize(static_cast<size_t>(width) * height);
+  for (int v = 0; v < height; ++v) {
+    const uint16_t* row = image.ptr<uint16_t>(v);
+    float* out = depth_mm.data() + static_cast<size_t>(v) * width;
+    for (int u = 0; u < width; ++u) out[u] = static_cast<float>(row[u]) * scale;
+  }
+}
+
+bool depth_is_rendered(const std::vector<float>& measured_mm, const std::vector<float>& rendered_mm,
+                       double depth_scale) {
+  if (measured_mm.size() != rendered_mm.size()) return false;
+  const double half = 0.5 * depth_scale + 1e-6;
+  for (size_t i = 0; i < measured_mm.size(); ++i) {
+    const double rendered = rendered_mm[i];
+    if (std::abs(static_cast<double>(measured_mm[i]) - rendered) > half + 1e-6 * rendered) {
+      return false;
+    }
+  }
+  return true;
+}
+
+std::vector<cv::Mat> partition_masks(const LabelImage& labels, int instance_count) {
+  std::vector<cv::Mat> masks;
+  partition_masks(labels, instance_count, masks);
+  return masks;
+}
+
+void partition_masks(const LabelImage& labels, int instance_count, std::vector<cv::Mat>& masks) {
+  clear_masks(masks, {}, static_cast<size_t>(std::max(instance_count, 0)), labels.height,
+              labels.width);
+  partition_into_zeros(labels, LabelExtent{}, instance_count, masks);
+}
+
+std::vector<cv::Mat> bop19_visible_masks(const LabelRenderer& renderer, const Intrinsics& camera,
+                                         const std::vector<GtInstance>& instances,
+                                         const RenderedFrame& frame,
+                                         const std::vector<float>& measured_mm, double delta_mm) {
+  std::vector<cv::Mat> masks;
+  bop19_visible_masks(renderer, camera, instances, frame, measured_mm, delta_mm, masks);
+  return masks;
+}
+
+void bop19_visible_masks(const LabelRenderer& renderer, const Intrinsics& camera,
+                         const std::vector<GtInstance>& instances, const RenderedFrame& frame,
+                         const std::vector<float>& measured_mm, double delta_mm,
+                         std::vector<cv::Mat>& masks) {
+  clear_masks(masks, {}, instances.size(), frame.labels.height, frame.labels.width);
+  bop19_into_zeros(renderer, camera, instances, frame, measured_mm, delta_mm, masks);
+}
+
+std::vector<GtInfo> frame_gt_info(const RenderedFrame& frame, const std::vector<cv::Mat>& visible,
+                                  const std::vector<float>& valid_depth_mm) {
+  const LabelImage& labels = frame.labels;
+  const int width = labels.width, height = labels.height;
+  RDPN_CHECK(valid_depth_mm.size() == labels.pixel_count()) << "depth size";
+  RDPN_CHECK(visible.size() == frame.amodal.size()) << "visible masks";
+  std::vector<GtInfo> infos(frame.amodal.size());
+  for (size_t i = 0; i < infos.size(); ++i) {
+    const AmodalSilhouette& amodal = frame.amodal[i];
+    GtInfo& info = infos[i];
+    info.px_count_all = amodal.px_count_all;
+    info.bbox_obj = amodal.bbox_obj;
+    const PixelRect rect = in_image_box(amodal, width, height);
+    int valid = 0, visib = 0;
+    int u_min = width, v_min = height, u_max = -1, v_max = -1;
+    for (int v = rect.v0; v < rect.v1; ++v) {
+      const uint8_t* inside = amodal.mask.ptr<uint8_t>(v);
+      const uint8_t* seen = visible[i].ptr<uint8_t>(v);
+      const float* depth = valid_depth_mm.data() + static_cast<size_t>(v) * width;
+      int row_visib = 0;
+      for (int u = rect.u0; u < rect.u1; ++u) {  // branch-free: vectorised
+        valid += (inside[u] != 0) & (depth[u] > 0);
+        row_visib += seen[u] != 0;
+      }
+      if (row_visib == 0) continue;
+      visib += row_visib;
+      int first = rect.u0, last = rect.u1 - 1;
+      while (!seen[first]) ++first;
+      while (!seen[last]) --last;
+      u_min = std::min(u_min, first);
+      u_max = std::max(u_max, last);
+      v_min = std::min(v_min, v);
+      v_max = std::max(v_max, v);
+    }
+    // Visible pixels lie inside the silhouette, so the box above saw all of them.
+    RDPN_CHECK(visib == cv::countNonZero(visible[i])) << "visible pixels outside the silhouette";
+    info.px_count_valid = valid;
+    info.px_count_visib = visib;
+    if (visib > 0) info.bbox_visib = {u_min, v_min, u_max - u_min, v_max - v_min};
+    info.visib_fract =
+        info.px_count_all > 0 ? static_cast<double>(info.px_count_visib) / info.px_count_all : 0.0;
+  }
+  return infos;
+}
+
+// --- the run -----------------------------------------------------------------------------------
+
+struct DatasetLabeler::Scene {
+  enum class State { kFresh, kInProgress, kComplete, kConflict };
+  int scene_id = 0;
+  ScenePaths paths;
+  SceneGt gt;
+  SceneCamera cameras;
+  int width = 0, height = 0;
+  std::vector<int> im_ids;         // sorted
+  std::vector<char> has_depth;     // per im_ids entry: depth/{im_id}.png exists
+  std::vector<char> label_exists;  // per im_ids entry: labels/{im_id}.exr exists
+  State state = State::kFresh;
+  bool write = false;                      // this run writes the scene
+  std::vector<std::vector<GtInfo>> infos;  // per im_ids entry
+  std::atomic<int> remaining{0};
+
+  fs::path marker() const { return paths.dir / kMarker; }
+};
+
+namespace {
+
+/// The size of the scene's images: its first rgb/, gray/ or depth/ image, else camera.json.
+void find_image_size(const fs::path& dataset_dir, const ScenePaths& paths, int first_im_id,
+                     int& width, int& height) {
+  const std::string stem = zero_padded6(first_im_id);
+  for (const char* folder : {"rgb", "gray", "depth"}) {
+    for (const char* ext : {".png", ".jpg", ".jpeg", ".tif"}) {
+      const fs::path file = paths.dir / folder / (stem + ext);
+      std::error_code error;
+      if (!fs::is_regular_file(file, error)) continue;
+      const cv::Mat image = read_image(file);
+      width = image.cols;
+      height = image.rows;
+      return;
+    }
+  }
+  const fs::path camera_file = dataset_dir / "camera.json";
+  std::error_code error;
+  if (fs::is_regular_file(camera_file, error)) {
+    const ImageCamera camera = read_camera_json(camera_file);
+    width = camera.intrinsics.width;
+    height = camera.intrinsics.height;
+    return;
+  }
+  throw_input_error(paths.dir.string(), "image size",
+                    "an image rgb/" + stem + ".png|jpg, gray/" + stem + ".png|jpg or depth/" +
+                        stem + ".png, or " + camera_file.string(),
+                    "none of them");
+}
+
+std::string known_ids(const ObjectDb& db) {
+  std::string text;
+  for (int id : db.ids()) text += (text.empty() ? "" : ", ") + std::to_string(id);
+  return text;
+}
+
+}  // namespace
+
+DatasetLabeler::DatasetLabeler(LabelsDatasetOptions options) : options_(std::move(options)) {
+  if (options_.models_dir.empty()) options_.models_dir = options_.dataset_dir / "models";
+  if (!(options_.visib_delta_mm >= 0) || !std::isfinite(options_.visib_delta_mm)) {
+    throw_input_error("visibility delta", "", "a finite number of mm >= 0",
+                      std::to_string(options_.visib_delta_mm));
+  }
+  const fs::path split_dir = options_.dataset_dir / options_.split;
+  std::error_code error;
+  if (!fs::is_directory(options_.dataset_dir, error)) {
+    throw_input_error(options_.dataset_dir.string(), "", "a BOP dataset folder", "no such folder");
+  }
+  if (!fs::is_directory(split_dir, error)) {
+    throw_input_error(split_dir.string(), "", "the split folder (DATASET/SPLIT)", "no such folder");
+  }
+  const std::vector<int> scene_ids = list_scene_ids(split_dir);
+  if (scene_ids.empty()) {
+    throw_input_error(split_dir.string(), "", "scene folders named by six digits (000000, ...)",
+                      "none");
+  }
+
+  // Scene files first (cheap), then the models.
+  for (int scene_id : scene_ids) {
+    auto scene = std::make_unique<Scene>();
+    scene->scene_id = scene_id;
+    scene->paths.dir = split_dir / zero_padded6(scene_id);
+    for (const fs::path& file : {scene->paths.scene_gt(), scene->paths.scene_camera()}) {
+      if (!fs::is_regular_file(file, error)) {
+        throw_input_error(file.string(), "",
+                          file.filename() == "scene_gt.json"
+                              ? "the scene's ground truth (BOP scene_gt.json)"
+                              : "the scene's cameras (BOP scene_camera.json: cam_K, depth_scale)",
+                          "no such file");
+      }
+    }
+    scene->gt = read_scene_gt(scene->paths.scene_gt());
+    for (const auto& item : scene->gt) scene->im_ids.push_back(item.first);
+    if (!scene->im_ids.empty()) {
+      find_image_size(options_.dataset_dir, scene->paths, scene->im_ids.front(), scene->width,
+                      scene->height);
+    }
+    scene->cameras = read_scene_camera(scene->paths.scene_camera(), scene->width, scene->height);
+    for (int im_id : scene->im_ids) {
+      if (!scene->cameras.count(im_id)) {
+        throw_input_error(scene->paths.scene_camera().string(), "im_id " + std::to_string(im_id),
+                          "an entry for every im_id of scene_gt.json", "none");
+      }
+    }
+    scenes_.push_back(std::move(scene));
+  }
+
+  db_ = std::make_unique<ObjectDb>(ObjectDb::load(options_.models_dir, options_.anchors_k));
+  for (const auto& scene : scenes_) {
+    for (const auto& [im_id, instances] : scene->gt) {
+      for (size_t i = 0; i < instances.size(); ++i) {
+        if (db_->contains(instances[i].obj_id)) continue;
+        throw_input_error(
+            scene->paths.scene_gt().string() + ": im_id " + std::to_string(im_id) + ", instance " +
+                std::to_string(i),
+            "obj_id", "an object of " + options_.models_dir.string() + " (" + known_ids(*db_) + ")",
+            std::to_string(instances[i].obj_id));
+      }
+    }
+  }
+
+  // What exists already.
+  std::vector<std::string> conflicts;
+  for (const auto& scene : scenes_) {
+    const std::set<std::string> masks = list_names(scene->paths.dir / "mask");
+    const std::set<std::string> visib = list_names(scene->paths.dir / "mask_visib");
+    const std::set<std::string> labels = list_names(scene->paths.dir / "labels");
+    const std::set<std::string> depths = list_names(scene->paths.dir / "depth");
+    size_t mask_count = 0, visib_count = 0, label_count = 0;
+    std::string example;
+    for (int im_id : scene->im_ids) {
+      const std::string stem = zero_padded6(im_id);
+      const bool label = labels.count(stem + ".exr") != 0;
+      scene->label_exists.push_back(label);
+      scene->has_depth.push_back(depths.count(stem + ".png") != 0);
+      label_count += label;
+      if (label && example.empty()) example = "labels/" + stem + ".exr";
+      for (size_t gt_id = 0; gt_id < scene->gt.at(im_id).size(); ++gt_id) {
+        const std::string name = stem + "_" + zero_padded6(static_cast<int>(gt_id)) + ".png";
+        if (masks.count(name)) {
+          ++mask_count;
+          if (example.empty()) example = "mask/" + name;
+        }
+        if (visib.count(name)) {
+          ++visib_count;
+          if (example.empty()) example = "mask_visib/" + name;
+        }
+      }
+    }
+    const bool gt_info = fs::exists(scene->paths.scene_gt_info(), error);
+    using State = Scene::State;
+    if (fs::exists(scene->marker(), error)) {
+      scene->state = State::kInProgress;
+    } else if (gt_info && label_count == scene->im_ids.size()) {
+      scene->state = State::kComplete;
+    } else if (!gt_info && mask_count + visib_count + label_count == 0) {
+      scene->state = State::kFresh;
+    } else {
+      scene->state = State::kConflict;
+      std::string found = zero_padded6(scene->scene_id) + "/: ";
+      std::vector<std::string> parts;
+      if (gt_info) parts.push_back("scene_gt_info.json");
+      if (mask_count) parts.push_back("mask/ (" + describe_count(mask_count, "file") + ")");
+      if (visib_count) parts.push_back("mask_visib/ (" + describe_count(visib_count, "file") + ")");
+      if (label_count) parts.push_back("labels/ (" + describe_count(label_count, "file") + ")");
+      for (size_t p = 0; p < parts.size(); ++p) found += (p ? ", " : "") + parts[p];
+      if (!example.empty()) found += ", e.g. " + example;
+      conflicts.push_back(found);
+    }
+    scene->write =
+        scene->state == State::kFresh || scene->state == State::kInProgress || options_.overwrite;
+  }
+  if (!conflicts.empty() && !options_.overwrite) {
+    std::string found;
+    const size_t shown = std::min<size_t>(conflicts.size(), 5);
+    for (size_t i = 0; i < shown; ++i) found += (i ? "; " : "") + conflicts[i];
+    if (conflicts.size() > shown) {
+      found += "; and " + describe_count(conflicts.size() - shown, "more scene");
+    }
+    throw_input_error(split_dir.string(), "existing files",
+                      "no mask/, mask_visib/, labels/ or scene_gt_info.json files where labels "
+                      "writes (complete scenes are skipped, interrupted runs resume; pass "
+                      "--overwrite to replace them); nothing was written",
+                      found);
+  }
+}
+
+DatasetLabeler::~DatasetLabeler() = default;
+
+int64_t DatasetLabeler::image_count() const {
+  int64_t count = 0;
+  for (const auto& scene : scenes_) count += static_cast<int64_t>(scene->im_ids.size());
+  return count;
+}
+
+LabelsRunSummary DatasetLabeler::run(Progress* progress) {
+  RDPN_CHECK(!ran_) << "DatasetLabeler::run called twice";
+  ran_ = true;
+  LabelsRunSummary summary;
+  summary.scenes = static_cast<int>(scenes_.size());
+  summary.images_total = image_count();
+  const LabelRenderer renderer(*db_);
+
+  // Prepare the scenes to write (serially): folders, markers, old label files under --overwrite.
+  struct Job {
+    Scene* scene;
+    size_t slot;
+    bool write;
+  };
+  std::vector<Job> jobs;
+  for (const auto& owned : scenes_) {
+    Scene& scene = *owned;
+    const std::string name = zero_padded6(scene.scene_id);
+    if (!scene.write) {
+      ++summary.scenes_skipped;
+      summary.notes.push_back("scene " + name + ": complete (scene_gt_info.json and " +
+                              describe_count(scene.im_ids.size(), "label file") +
+                              " exist), skipped");
+      if (progress) progress->advance(static_cast<long>(scene.im_ids.size()));
+      continue;
+    }
+    ++summary.scenes_written;
+    const bool resume = scene.state == Scene::State::kInProgress && !options_.overwrite;
+    for (const char* sub : {"mask", "mask_visib", "labels"}) {
+      ensure_writable_directory(scene.paths.dir / sub);
+      if (scene.state == Scene::State::kInProgress) remove_stale_temporaries(scene.paths.dir / sub);
+    }
+    if (!resume && scene.state != Scene::State::kFresh) {
+      // --overwrite: old label files go first, so an interrupted run resumes only new ones.
+      for (size_t slot = 0; slot < scene.im_ids.size(); ++slot) {
+        std::error_code ignored;
+        fs::remove(scene.paths.labels(scene.im_ids[slot]), ignored);
+        scene.label_exists[slot] = false;
+      }
+    }
+    write_marker(scene.marker());
+    int64_t complete = 0;
+    for (size_t slot = 0; slot < scene.im_ids.size(); ++slot) {
+      const bool write = !(resume && scene.label_exists[slot]);
+      complete += !write;
+      jobs.push_back({&scene, slot, write});
+    }
+    if (resume) {
+      ++summary.scenes_resumed;
+      summary.images_resumed += complete;
+      summary.notes.push_back("scene " + name + ": resumed, " + std::to_string(complete) + " of " +
+                              std::to_string(scene.im_ids.size()) + " images were complete");
+    }
+    scene.infos.assign(scene.im_ids.size(), {});
+    scene.remaining = static_cast<int>(scene.im_ids.size());
+  }
+
+  std::atomic<int64_t> bop19{0}, partition{0};
+  auto finish_scene = [&](Scene& scene) {
+    SceneGtInfo info;
+    for (size_t slot = 0; slot < scene.im_ids.size(); ++slot) {
+      info[scene.im_ids[slot]] = scene.infos[slot];
+    }
+    write_scene_gt_info(scene.paths.scene_gt_info(), info);
+    std::error_code ignored;
+    fs::remove(scene.marker(), ignored);
+  };
+  // Scenes without images are finished at once.
+  for (const auto& owned : scenes_) {
+    if (owned->write && owned->im_ids.empty()) finish_scene(*owned);
+  }
+
+  // Per-image working memory, handed from finished images to later ones: allocating it afresh
+  // for every image costs about as much as rendering it. Images take a set each (TBB may run
+  // another image on a thread that waits inside one), so nothing is shared.
+  ObjectPool<ImageBuffers> buffers;
+  tbb::parallel_for(size_t{0}, jobs.size(), [&](size_t j) {
+    const Job& job = jobs[j];
+    Scene& scene = *job.scene;
+    const int im_id = scene.im_ids[job.slot];
+    const ImageCamera& camera = scene.cameras.at(im_id);
+    const std::vector<GtInstance>& instances = scene.gt.at(im_id);
+    const int count = static_cast<int>(instances.size());
+    std::unique_ptr<ImageBuffers> owned = buffers.take();
+    RenderedFrame& frame = owned->frame;
+    renderer.render_into(camera.intrinsics, instances, {}, {}, frame);
+
+    std::vector<float>& measured = owned->measured;
+    measured.clear();
+    if (scene.has_depth[job.slot]) {
+      read_measured_depth(scene.paths.depth(im_id), camera.depth_scale, scene.width, scene.height,
+                          measured, owned->depth_png);
+    }
+    bool use_bop19 = false;
+    if (!measured.empty()) {
+      use_bop19 = options_.visibility == VisibilityMode::kBop19 ||
+                  (options_.visibility == VisibilityMode::kAuto &&
+                   !depth_is_rendered(measured, frame.labels.depth_mm, camera.depth_scale));
+    }
+    std::vector<cv::Mat>& visible = owned->visible;
+    std::vector<cv::Rect>& visible_box = owned->visible_box;
+    clear_masks(visible, visible_box, static_cast<size_t>(count), frame.labels.height,
+                frame.labels.width);
+    if (use_bop19) {
+      bop19_into_zeros(renderer, camera.intrinsics, instances, frame, measured,
+                       options_.visib_delta_mm, visible);
+    } else {
+      partition_into_zeros(frame.labels, frame.extent, count, visible);
+    }
+    // Both masks of an instance are 0 outside its silhouette's box in the image.
+    visible_box.resize(static_cast<size_t>(count));
+    for (int i = 0; i < count; ++i) {
+      visible_box[i] =
+          to_cv_rect(in_image_box(frame.amodal[i], frame.labels.width, frame.labels.height));
+    }
+    scene.infos[job.slot] =
+        frame_gt_info(frame, visible, measured.empty() ? frame.labels.depth_mm : measured);
+
+    if (job.write) {
+      tbb::parallel_for(0, count, [&](int gt_id) {
+        write_mask_png(scene.paths.mask(im_id, gt_id), frame.amodal[gt_id].mask,
+                       visible_box[gt_id]);
+        write_mask_png(scene.paths.mask_visib(im_id, gt_id), visible[gt_id], visible_box[gt_id]);
+      });
+      // Last: the image is complete.
+      write_label_exr(scene.paths.labels(im_id), frame.labels, frame.extent);
+      (use_bop19 ? bop19 : partition).fetch_add(1);
+    }
+    buffers.give(std::move(owned));
+    if (--scene.remaining == 0) finish_scene(scene);
+    if (progress) progress->advance();
+  });
+
+  for (const Job& job : jobs) summary.images_written += job.write;
+  summary.images_bop19 = bop19;
+  summary.images_partition = partition;
+  return summary;
+}
+
+LabelsRunSummary label_dataset(const LabelsDatasetOptions& options, Progress* progress) {
+  DatasetLabeler labeler(options);
+  return labeler.run(progress);
+}
+
+}  // namespace rdpn

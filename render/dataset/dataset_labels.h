@@ -1,0 +1,167 @@
+#pragma once
+// Label files for an existing BOP split (`rdpn-render labels`): for every image of
+// DATASET/SPLIT/{scene_id:06d}, the ground-truth poses (scene_gt.json) are rendered with the
+// image's own camera (scene_camera.json: cam_K, depth_scale) and written as
+//
+//   mask/{im_id:06d}_{gt_id:06d}.png        amodal silhouette (as `scenes` writes it)
+//   mask_visib/{im_id:06d}_{gt_id:06d}.png  visible part (below)
+//   labels/{im_id:06d}.exr                  label file (label_file.h), written last
+//   scene_gt_info.json                      bop_toolkit's calc_gt_info fields, once per scene
+//
+// Nothing else of the split is written (rgb/, depth/, scene_gt.json, scene_camera.json and
+// camera.json are only read).
+//
+// Visibility. The label file's `instance` channel is always the rendered instance-id pass: the
+// labels describe the GT objects as rendered, whatever the sensor saw. mask_visib and the
+// px_count_visib, bbox_visib and visib_fract of scene_gt_info.json follow one of two rules:
+//   - bop19 (bop_toolkit visibility.estimate_visib_mask_gt, visib_mode "bop19", as its
+//     calc_gt_masks.py and calc_gt_info.py use it): a silhouette pixel of an instance is visible
+//     when d_model - d_measured <= delta or d_measured == 0, where d are *distances* along the
+//     pixel ray (misc.depth_im_to_dist_im_fast), d_model is the instance rendered alone and
+//     d_measured the depth PNG (value * depth_scale); compared in float32 as numpy does. The
+//     rule is one-sided, as bop_toolkit's: an object in front of the measured surface is visible.
+//     The masks of one image may overlap.
+//   - partition: the instance-id pass (DESIGN.md section 3): the masks partition the pixels.
+// VisibilityMode::kAuto (the default) takes bop19 where the image has measured depth and the
+// partition where it has none: no depth/{im_id:06d}.png, or a depth PNG that is the rendered depth
+// of the GT objects itself (every pixel within depth_scale / 2 of the label pass: data written by
+// `rdpn-render scenes`), which holds nothing that the rendering does not already say.
+// px_count_valid counts the in-image silhouette pixels whose depth PNG value is > 0 (the rendered
+// depth without a depth PNG), as calc_gt_info.py does.
+//
+// Existing files, resuming. A scene being written holds the marker file SCENE/.rdpn-labels-partial
+// (made before its first output, removed after its scene_gt_info.json). A scene is
+//   - in progress (marker present: an interrupted run): resumed. An image is complete when its
+//     label file exists (written last, atomically); complete images are rendered again only for
+//     scene_gt_info.json, their files are left as they are; the others are written again;
+//   - complete (no marker, scene_gt_info.json and the label file of every image exist): skipped;
+//   - fresh (no marker, none of the files above exist): written;
+//   - otherwise it holds files that this run would replace: without `overwrite` the run stops
+//     before writing anything and the error lists what exists, per scene and folder; with
+//     `overwrite` those scenes (and complete ones) are written again, their old label files being
+//     removed first so that an interrupted overwrite cannot mix old and new files.
+// Every file is written under a temporary name and renamed (atomic_file.h). Images are rendered
+// and written in parallel (TBB); the files do not depend on the thread count or the order.
+#include <array>
+#include <cstdint>
+#include <filesystem>
+#include <memory>
+#include <opencv2/core.hpp>
+#include <string>
+#include <vector>
+
+#include "render/io/bop_io.h"
+#include "render/models/object_db.h"
+#include "render/raycast/label_renderer.h"
+
+namespace rdpn {
+
+class Progress;
+struct GrayPng;
+
+enum class VisibilityMode {
+  kAuto,       // bop19 with measured depth, partition without (see above)
+  kBop19,      // bop19 wherever the image has a depth PNG, partition where it has none
+  kPartition,  // the instance-id pass, always
+};
+
+/// "auto", "bop19", "partition"; throws rdpn::Error naming `where` for anything else.
+VisibilityMode parse_visibility_mode(const std::string& text, const std::string& where);
+const char* visibility_mode_name(VisibilityMode mode);
+
+struct LabelsDatasetOptions {
+  std::filesystem::path dataset_dir;  // DATASET (models/, camera.json, SPLIT/)
+  std::string split;                  // e.g. "test", "train_pbr"
+  std::filesystem::path models_dir;   // empty: DATASET/models
+  int anchors_k = 32;                 // used only when the models folder has no anchors.json
+  VisibilityMode visibility = VisibilityMode::kAuto;
+  double visib_delta_mm = 15.0;  // bop19 delta (bop_toolkit's calc_gt_info / calc_gt_masks: 15)
+  bool overwrite = false;        // replace existing output files (see above)
+};
+
+struct LabelsRunSummary {
+  int scenes = 0;                  // scene folders of the split
+  int scenes_written = 0;          // scenes written (fresh, resumed or overwritten) by this run
+  int scenes_skipped = 0;          // complete scenes left as they were
+  int scenes_resumed = 0;          // of scenes_written: in progress before this run
+  int64_t images_total = 0;        // images of the split
+  int64_t images_written = 0;      // images whose files this run wrote
+  int64_t images_resumed = 0;      // complete images of resumed scenes, not written again
+  int64_t images_bop19 = 0;        // of images_written: mask_visib by the bop19 rule
+  int64_t images_partition = 0;    // of images_written: mask_visib by the instance-id partition
+  std::vector<std::string> notes;  // one line per scene that was skipped or resumed
+};
+
+/// One run over a split. The constructor reads and checks everything before anything is written:
+/// it throws rdpn::Error naming the file and field for a missing split, scene_gt.json or
+/// scene_camera.json, an im_id without camera, an unknown obj_id, an image size that cannot be
+/// found (no rgb/, gray/ or depth/ image and no DATASET/camera.json), or existing files without
+/// `overwrite` (the message lists them; nothing was written).
+class DatasetLabeler {
+ public:
+  explicit DatasetLabeler(LabelsDatasetOptions options);
+  ~DatasetLabeler();
+  DatasetLabeler(const DatasetLabeler&) = delete;
+  DatasetLabeler& operator=(const DatasetLabeler&) = delete;
+
+  /// Images of the split (what `progress` counts).
+  int64_t image_count() const;
+  /// Renders and writes (once per DatasetLabeler); `progress` advances once per image (skipped
+  /// ones included). Throws rdpn::Error for a depth PNG of the wrong size or type (the scene
+  /// stays resumable).
+  LabelsRunSummary run(Progress* progress = nullptr);
+
+ private:
+  struct Scene;
+  LabelsDatasetOptions options_;
+  std::unique_ptr<ObjectDb> db_;
+  std::vector<std::unique_ptr<Scene>> scenes_;
+  bool ran_ = false;
+};
+
+/// DatasetLabeler(options).run(progress).
+LabelsRunSummary label_dataset(const LabelsDatasetOptions& options, Progress* progress = nullptr);
+
+/// Measured depth of a BOP depth PNG as bop_toolkit reads it: float32(value) * float32(scale), mm.
+/// Throws rdpn::Error naming the file unless it is a single-channel uint16 image of this size.
+std::vector<float> read_measured_depth(const std::filesystem::path& file, double depth_scale,
+                                       int width, int height);
+
+/// read_measured_depth into `depth_mm` (width * height values, row-major; its memory is reused),
+/// with `png` as working memory kept between calls (png_gray.h's decoder takes BOP's PNGs).
+void read_measured_depth(const std::filesystem::path& file, double depth_scale, int width,
+                         int height, std::vector<float>& depth_mm, GrayPng& png);
+
+/// True when `measured_mm` is the label pass's depth quantised by a depth PNG of this scale:
+/// |measured - rendered| <= depth_scale / 2 (plus float rounding) at every pixel, 0 exactly where
+/// nothing was hit.
+bool depth_is_rendered(const std::vector<float>& measured_mm, const std::vector<float>& rendered_mm,
+                       double depth_scale);
+
+/// Visible masks (CV_8U, 255 = visible) by bop_toolkit's bop19 rule (see above) for a frame that
+/// `renderer` rendered with amodal silhouettes: d_model is the depth of each instance alone (the
+/// frame's own depth where the instance is the visible one, a trace of the instance alone where
+/// another hides it), `measured_mm` the measured depth (0 = none), delta in mm.
+std::vector<cv::Mat> bop19_visible_masks(const LabelRenderer& renderer, const Intrinsics& camera,
+                                         const std::vector<GtInstance>& instances,
+                                         const RenderedFrame& frame,
+                                         const std::vector<float>& measured_mm, double delta_mm);
+/// The same into `masks` (one per instance; masks of the right size are reused as zero_image
+/// of image_io.h does).
+void bop19_visible_masks(const LabelRenderer& renderer, const Intrinsics& camera,
+                         const std::vector<GtInstance>& instances, const RenderedFrame& frame,
+                         const std::vector<float>& measured_mm, double delta_mm,
+                         std::vector<cv::Mat>& masks);
+
+/// scene_gt_info entries of a frame from its amodal silhouettes, `visible` masks and the depth
+/// that decides px_count_valid (> 0); equal to compute_gt_info (gt_info.h) for the partition
+/// masks and the same depth, in one pass over each instance's box.
+std::vector<GtInfo> frame_gt_info(const RenderedFrame& frame, const std::vector<cv::Mat>& visible,
+                                  const std::vector<float>& valid_depth_mm);
+
+/// The instance-id partition masks (visible_masks of gt_info.h), one pass over the image.
+std::vector<cv::Mat> partition_masks(const LabelImage& labels, int instance_count);
+/// The same into `masks` (instance_count of them; masks of the right size are reused).
+void partition_masks(const LabelImage& labels, int instance_count, std::vector<cv::Mat>& masks);
+
+}  // namespace rdpn

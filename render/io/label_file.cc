@@ -1,0 +1,540 @@
+#include "render/io/label_file.h"
+
+#include <OpenEXR/ImfChannelList.h>
+#include <OpenEXR/ImfCompression.h>
+#include <OpenEXR/ImfFrameBuffer.h>
+#include <OpenEXR/ImfHeader.h>
+#include <OpenEXR/ImfInputFile.h>
+#include <OpenEXR/ImfLineOrder.h>
+#include <tbb/parallel_for.h>
+
+#include <algorithm>
+#include <array>
+#include <cstring>
+#include <exception>
+#include <map>
+#include <mutex>
+#include <string>
+#include <system_error>
+#include <type_traits>
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
+
+#include "render/io/codec/run_deflate.h"
+#include "render/util/atomic_file.h"
+#include "render/util/error.h"
+
+namespace rdpn {
+namespace fs = std::filesystem;
+
+namespace {
+
+struct ChannelSpec {
+  const char* name;
+  Imf::PixelType type;
+};
+
+// The channels of a label file, in the order of LabelImage's maps (label_file.h).
+constexpr std::array<ChannelSpec, 9> kChannels{{
+    {"instance", Imf::UINT},
+    {"depth", Imf::FLOAT},
+    {"obj.X", Imf::FLOAT},
+    {"obj.Y", Imf::FLOAT},
+    {"obj.Z", Imf::FLOAT},
+    {"region", Imf::UINT},
+    {"residual.X", Imf::FLOAT},
+    {"residual.Y", Imf::FLOAT},
+    {"residual.Z", Imf::FLOAT},
+}};
+
+const char* type_name(Imf::PixelType type) {
+  switch (type) {
+    case Imf::UINT:
+      return "UINT";
+    case Imf::HALF:
+      return "HALF";
+    case Imf::FLOAT:
+      return "FLOAT";
+    default:
+      return "an unknown pixel type";
+  }
+}
+
+/// Pointer to the first element of the map of channel `index` (kChannels order).
+template <typename Labels>
+auto* channel_data(Labels& labels, size_t index) {
+  using Float = std::conditional_t<std::is_const_v<Labels>, const float, float>;
+  using Uint = std::conditional_t<std::is_const_v<Labels>, const uint32_t, uint32_t>;
+  using Byte = std::conditional_t<std::is_const_v<Labels>, const char, char>;
+  Float* floats[] = {nullptr,
+                     labels.depth_mm.data(),
+                     labels.obj_x.data(),
+                     labels.obj_y.data(),
+                     labels.obj_z.data(),
+                     nullptr,
+                     labels.res_x.data(),
+                     labels.res_y.data(),
+                     labels.res_z.data()};
+  Uint* uints[] = {labels.instance.data(), nullptr, nullptr, nullptr, nullptr,
+                   labels.region.data(),   nullptr, nullptr, nullptr};
+  return floats[index] ? reinterpret_cast<Byte*>(floats[index])
+                       : reinterpret_cast<Byte*>(uints[index]);
+}
+
+Imf::FrameBuffer frame_buffer(char* const* bases, int width) {
+  Imf::FrameBuffer buffer;
+  for (size_t i = 0; i < kChannels.size(); ++i) {
+    constexpr size_t kStride = sizeof(float);
+    static_assert(sizeof(float) == sizeof(uint32_t));
+    buffer.insert(kChannels[i].name, Imf::Slice(kChannels[i].type, bases[i], kStride,
+                                                kStride * static_cast<size_t>(width)));
+  }
+  return buffer;
+}
+
+void check_sizes(const LabelImage& labels) {
+  const size_t n = labels.pixel_count();
+  RDPN_CHECK(labels.width > 0 && labels.height > 0)
+      << "label image of " << labels.width << " x " << labels.height;
+  for (const auto* map : {&labels.depth_mm, &labels.obj_x, &labels.obj_y, &labels.obj_z,
+                          &labels.res_x, &labels.res_y, &labels.res_z}) {
+    RDPN_CHECK(map->size() == n) << "a float map has " << map->size() << " pixels, not " << n;
+  }
+  for (const auto* map : {&labels.instance, &labels.region}) {
+    RDPN_CHECK(map->size() == n) << "a uint map has " << map->size() << " pixels, not " << n;
+  }
+}
+
+void check_extent(const LabelImage& labels, const LabelExtent& extent) {
+  if (!extent.known()) return;
+  RDPN_CHECK(extent.begin.size() == static_cast<size_t>(labels.height) &&
+             extent.end.size() == extent.begin.size())
+      << "label extent of " << extent.begin.size() << " rows for " << labels.height;
+  for (size_t v = 0; v < extent.begin.size(); ++v) {
+    RDPN_CHECK(0 <= extent.begin[v] && extent.begin[v] <= extent.end[v] &&
+               extent.end[v] <= labels.width)
+        << "label extent of row " << v << ": [" << extent.begin[v] << ", " << extent.end[v] << ")";
+  }
+}
+
+// --- writing: OpenEXR's scanline ZIP layout, with a fast run-length deflate ---------------------
+//
+// The file is what OpenEXR writes for this header (openexr.com, "OpenEXR File Layout"): magic and
+// version, the header attributes in name order, the line offset table, then one chunk per 16
+// scan lines. A ZIP chunk is a zlib stream of the chunk's pixel bytes after OpenEXR's ZIP
+// preprocessing (bytes split into even and odd halves, then differences + 128); a chunk whose
+// stream would not be smaller than its pixel bytes holds the pixel bytes themselves, as OpenEXR
+// does. The zlib stream is made here, not by zlib (run_deflate.h): one dynamic-Huffman deflate
+// block of literals and distance-1 matches (runs), as zlib's Z_RLE strategy emits; chunks of zeros
+// only (background) reuse one stream per size. Label files are mostly zero (runs after the
+// preprocessing), so the files are about 3 % larger than with zlib level 1 and 10 % larger than
+// with OpenEXR's default (level 4), and written about 10 times faster (LM-O frames:
+// tests/bench/labels_bench.cc). Any zlib inflater, hence any OpenEXR reader, decodes them.
+
+constexpr int kZipLines = 16;  // scan lines per ZIP chunk (OpenEXR's ZIP_COMPRESSION)
+
+class ByteWriter {
+ public:
+  explicit ByteWriter(std::string& out) : out_(out) {}
+  void bytes(const void* data, size_t n) { out_.append(static_cast<const char*>(data), n); }
+  void u8(uint8_t value) { out_.push_back(static_cast<char>(value)); }
+  void i32(int32_t value) { bytes(&value, 4); }  // little-endian, as the format (and x86)
+  void u64(uint64_t value) { bytes(&value, 8); }
+  void f32(float value) { bytes(&value, 4); }
+  void str(const char* text) { bytes(text, std::strlen(text) + 1); }
+  void attribute(const char* name, const char* type, int32_t size) {
+    str(name);
+    str(type);
+    i32(size);
+  }
+
+ private:
+  std::string& out_;
+};
+
+/// OpenEXR's ZIP preprocessing of a chunk's pixel bytes p[0, n), fed in pieces of even length:
+/// s = the bytes of p at even offsets, then those at odd offsets; out[0] = s[0] and
+/// out[k] = s[k] - s[k - 1] + 128 (mod 256). Both steps in one pass over p. The result is given
+/// as pieces for run_zlib_compress_pieces (run_deflate.h): the bytes that depend on the input are
+/// written to two buffers (the even half's and the odd half's), the 128s that zeros after zeros
+/// give are pieces of `fill` 128 that take no memory.
+class ZipPredictor {
+ public:
+  /// `even` and `odd` receive at most n / 2 bytes each, n being the total length of the pieces
+  /// (even); `even_pieces` and `odd_pieces` are emptied and describe the two halves.
+  ZipPredictor(uint8_t* even, uint8_t* odd, std::vector<BytePiece>& even_pieces,
+               std::vector<BytePiece>& odd_pieces)
+      : even_(even),
+        odd_(odd),
+        odd_begin_(odd),
+        even_pieces_(even_pieces),
+        odd_pieces_(odd_pieces) {
+    even_pieces_.clear();
+    odd_pieces_.clear();
+  }
+
+  void feed(const uint8_t* piece, size_t bytes) {
+    if (bytes == 0) return;
+    if (first_) {
+      first_odd_ = piece[1];
+      first_ = false;
+    }
+    uint8_t* const even_begin = even_;
+    uint8_t* const odd_begin = odd_;
+    size_t k = 0;
+#if defined(__SSE2__)
+    if (bytes >= 32) {
+      const __m128i low = _mm_set1_epi16(0x00FF);
+      // The byte before each vector, in its lane 15.
+      __m128i before_even = _mm_slli_si128(_mm_cvtsi32_si128(previous_even_), 15);
+      __m128i before_odd = _mm_slli_si128(_mm_cvtsi32_si128(previous_odd_), 15);
+      for (; k + 32 <= bytes; k += 32) {
+        const __m128i a = _mm_loadu_si128(reinterpret_cast<const __m128i*>(piece + k));
+        const __m128i b = _mm_loadu_si128(reinterpret_cast<const __m128i*>(piece + k + 16));
+        const __m128i even = _mm_packus_epi16(_mm_and_si128(a, low), _mm_and_si128(b, low));
+        const __m128i odd = _mm_packus_epi16(_mm_srli_epi16(a, 8), _mm_srli_epi16(b, 8));
+        store_differences(even, before_even, even_);
+        store_differences(odd, before_odd, odd_);
+        even_ += 16;
+        odd_ += 16;
+      }
+      previous_even_ = static_cast<uint8_t>(_mm_extract_epi16(before_even, 7) >> 8);
+      previous_odd_ = static_cast<uint8_t>(_mm_extract_epi16(before_odd, 7) >> 8);
+    }
+#endif
+    for (; k < bytes; k += 2) {
+      *even_++ = static_cast<uint8_t>(piece[k] - previous_even_ + 128);
+      *odd_++ = static_cast<uint8_t>(piece[k + 1] - previous_odd_ + 128);
+      previous_even_ = piece[k];
+      previous_odd_ = piece[k + 1];
+    }
+    add_bytes(even_pieces_, even_begin, bytes / 2);
+    add_bytes(odd_pieces_, odd_begin, bytes / 2);
+  }
+
+  /// The same as feed() of `bytes` zero bytes, without reading them: in each half one byte
+  /// (128 - the byte before), then bytes / 2 - 1 of 128.
+  void feed_zeros(size_t bytes) {
+    if (bytes == 0) return;
+    if (first_) {
+      first_odd_ = 0;
+      first_ = false;
+    }
+    const size_t half = bytes / 2;
+    *even_ = static_cast<uint8_t>(128 - previous_even_);
+    *odd_ = static_cast<uint8_t>(128 - previous_odd_);
+    add_bytes(even_pieces_, even_++, 1);
+    add_bytes(odd_pieces_, odd_++, 1);
+    add_run(even_pieces_, half - 1);
+    add_run(odd_pieces_, half - 1);
+    previous_even_ = previous_odd_ = 0;
+  }
+
+  /// Completes the first odd byte, whose predecessor is the last even one (the first odd byte is
+  /// always the first byte of `odd`).
+  void finish() {
+    if (!first_) *odd_begin_ = static_cast<uint8_t>(first_odd_ - previous_even_ + 128);
+  }
+
+ private:
+  static void add_bytes(std::vector<BytePiece>& pieces, const uint8_t* at, size_t size) {
+    if (size == 0) return;
+    if (!pieces.empty() && pieces.back().data && pieces.back().data + pieces.back().size == at) {
+      pieces.back().size += size;
+    } else {
+      pieces.push_back({at, size, 0});
+    }
+  }
+  static void add_run(std::vector<BytePiece>& pieces, size_t size) {
+    if (size == 0) return;
+    if (!pieces.empty() && !pieces.back().data) {
+      pieces.back().size += size;
+    } else {
+      pieces.push_back({nullptr, size, 128});
+    }
+  }
+#if defined(__SSE2__)
+  /// out[j] = bytes[j] - (j ? bytes[j - 1] : before[15]) + 128; then before = bytes.
+  static void store_differences(__m128i bytes, __m128i& before, uint8_t* out) {
+    const __m128i shifted = _mm_or_si128(_mm_slli_si128(bytes, 1), _mm_srli_si128(before, 15));
+    const __m128i difference =
+        _mm_add_epi8(_mm_sub_epi8(bytes, shifted), _mm_set1_epi8(static_cast<char>(0x80)));
+    _mm_storeu_si128(reinterpret_cast<__m128i*>(out), difference);
+    before = bytes;
+  }
+#endif
+
+  uint8_t* even_;
+  uint8_t* odd_;
+  uint8_t* odd_begin_;
+  std::vector<BytePiece>& even_pieces_;
+  std::vector<BytePiece>& odd_pieces_;
+  // 128 before the first byte makes out[0] = s[0]; the first odd byte is completed by finish().
+  uint8_t previous_even_ = 128, previous_odd_ = 128, first_odd_ = 0;
+  bool first_ = true;
+};
+
+bool all_zero(const char* data, size_t n) {
+  uint64_t any = 0;
+  size_t i = 0;
+  for (; i + 8 <= n; i += 8) {
+    uint64_t word;
+    std::memcpy(&word, data + i, 8);
+    any |= word;
+  }
+  for (; i < n; ++i) any |= static_cast<uint8_t>(data[i]);
+  return any == 0;
+}
+
+/// The ZIP chunk data of n zero bytes (computed once per size, as the general path computes it).
+const std::string& zero_chunk_stream(size_t n) {
+  static std::mutex mutex;
+  static std::map<size_t, std::string> streams;
+  std::lock_guard<std::mutex> lock(mutex);
+  auto found = streams.find(n);
+  if (found != streams.end()) return found->second;
+  std::vector<uint8_t> predicted(n, 128);
+  if (n) predicted[0] = 0;
+  std::vector<uint8_t> stream(run_zlib_bound(n));
+  const size_t size = run_zlib_compress(predicted.data(), n, stream.data());
+  std::string data = size < n ? std::string(reinterpret_cast<const char*>(stream.data()), size)
+                              : std::string(n, '\0');
+  return streams.emplace(n, std::move(data)).first->second;
+}
+
+/// The data of the ZIP chunk of scan lines [y0, y1): the zlib stream of the preprocessed pixel
+/// bytes, or the pixel bytes themselves when that is not smaller (as OpenEXR does). The pixel
+/// bytes of a line are each channel's row, in channel-name order.
+void encode_zip_chunk(const std::array<const char*, kChannels.size()>& bases,
+                      const std::array<size_t, kChannels.size()>& order, int width,
+                      const LabelExtent& extent, int y0, int y1, std::string& out) {
+  const size_t row_bytes = static_cast<size_t>(width) * 4;
+  const size_t n = row_bytes * order.size() * static_cast<size_t>(y1 - y0);
+  // The bytes of row y that may be non-zero: [begin, end).
+  auto nonzero = [&](int y, size_t& begin, size_t& end) {
+    begin = extent.known() ? 4 * static_cast<size_t>(extent.begin[y]) : 0;
+    end = extent.known() ? 4 * static_cast<size_t>(extent.end[y]) : row_bytes;
+  };
+  // Chunks of background only (all bytes zero) are common: their stream depends only on n.
+  bool zero = true;
+  for (int y = y0; y < y1 && zero; ++y) {
+    size_t begin, end;
+    nonzero(y, begin, end);
+    for (size_t c : order) {
+      if (!all_zero(bases[c] + static_cast<size_t>(y) * row_bytes + begin, end - begin)) {
+        zero = false;
+        break;
+      }
+    }
+  }
+  if (zero) {
+    out = zero_chunk_stream(n);
+    return;
+  }
+  thread_local std::vector<uint8_t> even, odd, stream;
+  thread_local std::vector<BytePiece> pieces, odd_pieces;
+  even.resize(n / 2);
+  odd.resize(n / 2);
+  stream.resize(run_zlib_bound(n));
+  ZipPredictor predictor(even.data(), odd.data(), pieces, odd_pieces);
+  for (int y = y0; y < y1; ++y) {
+    size_t begin, end;
+    nonzero(y, begin, end);
+    for (size_t c : order) {
+      const auto* row =
+          reinterpret_cast<const uint8_t*>(bases[c]) + static_cast<size_t>(y) * row_bytes;
+      predictor.feed_zeros(begin);
+      predictor.feed(row + begin, end - begin);
+      predictor.feed_zeros(row_bytes - end);
+    }
+  }
+  predictor.finish();
+  pieces.insert(pieces.end(), odd_pieces.begin(), odd_pieces.end());
+  const size_t size = run_zlib_compress_pieces(pieces.data(), pieces.size(), stream.data());
+  if (size < n) {
+    out.assign(reinterpret_cast<const char*>(stream.data()), size);
+    return;
+  }
+  out.clear();
+  out.reserve(n);
+  for (int y = y0; y < y1; ++y) {
+    for (size_t c : order) out.append(bases[c] + static_cast<size_t>(y) * row_bytes, row_bytes);
+  }
+}
+
+std::string encode_label_exr(const LabelImage& labels, const LabelExtent& extent) {
+  const int width = labels.width, height = labels.height;
+  // Channels in name order, as OpenEXR stores them (ChannelList is sorted by name).
+  std::array<size_t, kChannels.size()> order{};
+  for (size_t i = 0; i < order.size(); ++i) order[i] = i;
+  std::sort(order.begin(), order.end(), [](size_t a, size_t b) {
+    return std::strcmp(kChannels[a].name, kChannels[b].name) < 0;
+  });
+  std::array<const char*, kChannels.size()> bases{};
+  for (size_t i = 0; i < kChannels.size(); ++i) bases[i] = channel_data(labels, i);
+
+  std::string file;
+  ByteWriter out(file);
+  out.i32(20000630);  // magic number
+  out.i32(2);         // version 2, single-part scan lines, short names
+  // Attributes in name order, as OpenEXR's Header writes them.
+  int32_t chlist_size = 1;
+  for (size_t c : order)
+    chlist_size += static_cast<int32_t>(std::strlen(kChannels[c].name)) + 1 + 16;
+  out.attribute("channels", "chlist", chlist_size);
+  for (size_t c : order) {
+    out.str(kChannels[c].name);
+    out.i32(static_cast<int32_t>(kChannels[c].type));
+    out.i32(0);  // pLinear and 3 reserved bytes
+    out.i32(1);  // xSampling
+    out.i32(1);  // ySampling
+  }
+  out.u8(0);
+  out.attribute("compression", "compression", 1);
+  out.u8(static_cast<uint8_t>(Imf::ZIP_COMPRESSION));
+  for (const char* window : {"dataWindow", "displayWindow"}) {
+    out.attribute(window, "box2i", 16);
+    out.i32(0);
+    out.i32(0);
+    out.i32(width - 1);
+    out.i32(height - 1);
+  }
+  out.attribute("lineOrder", "lineOrder", 1);
+  out.u8(static_cast<uint8_t>(Imf::INCREASING_Y));
+  out.attribute("pixelAspectRatio", "float", 4);
+  out.f32(1.0f);
+  out.attribute("screenWindowCenter", "v2f", 8);
+  out.f32(0.0f);
+  out.f32(0.0f);
+  out.attribute("screenWindowWidth", "float", 4);
+  out.f32(1.0f);
+  out.u8(0);  // end of header
+
+  const int chunks = (height + kZipLines - 1) / kZipLines;
+  std::vector<std::string> data(chunks);
+  // Chunks are independent: compressed in parallel, written in order.
+  tbb::parallel_for(0, chunks, [&](int chunk) {
+    const int y0 = chunk * kZipLines;
+    encode_zip_chunk(bases, order, width, extent, y0, std::min(height, y0 + kZipLines),
+                     data[chunk]);
+  });
+  uint64_t offset = file.size() + 8 * static_cast<uint64_t>(chunks);
+  const uint64_t table = offset;
+  for (int chunk = 0; chunk < chunks; ++chunk) offset += 8 + data[chunk].size();
+  file.reserve(offset);
+  offset = table;
+  for (int chunk = 0; chunk < chunks; ++chunk) {
+    out.u64(offset);
+    offset += 8 + data[chunk].size();
+  }
+  for (int chunk = 0; chunk < chunks; ++chunk) {
+    out.i32(chunk * kZipLines);
+    out.i32(static_cast<int32_t>(data[chunk].size()));
+    out.bytes(data[chunk].data(), data[chunk].size());
+  }
+  return file;
+}
+
+}  // namespace
+
+void LabelImage::resize(int w, int h) {
+  RDPN_CHECK(w >= 0 && h >= 0) << "label image of " << w << " x " << h;
+  width = w;
+  height = h;
+  const size_t n = pixel_count();
+  instance.assign(n, 0);
+  region.assign(n, 0);
+  for (std::vector<float>* map : {&depth_mm, &obj_x, &obj_y, &obj_z, &res_x, &res_y, &res_z}) {
+    map->assign(n, 0.0f);
+  }
+}
+
+bool LabelImage::has_size(int w, int h) const {
+  if (width != w || height != h || w < 0 || h < 0) return false;
+  const size_t n = pixel_count();
+  for (const auto* map : {&instance, &region}) {
+    if (map->size() != n) return false;
+  }
+  for (const auto* map : {&depth_mm, &obj_x, &obj_y, &obj_z, &res_x, &res_y, &res_z}) {
+    if (map->size() != n) return false;
+  }
+  return true;
+}
+
+void write_label_exr(const fs::path& file, const LabelImage& labels, const LabelExtent& extent) {
+  check_sizes(labels);
+  check_extent(labels, extent);
+  write_file_atomic(file, encode_label_exr(labels, extent));
+}
+
+LabelImage read_label_exr(const fs::path& file) {
+  return read_label_exr(file, -1, -1);
+}
+
+LabelImage read_label_exr(const fs::path& file, int expected_width, int expected_height) {
+  const std::string where = file.string();
+  std::error_code error;
+  if (!fs::is_regular_file(file, error)) {
+    throw_input_error(where, "", "a label file (OpenEXR)",
+                      fs::exists(file, error) ? "not a regular file" : "no such file");
+  }
+  LabelImage labels;
+  try {
+    Imf::InputFile in(file.c_str());
+    const Imf::Header& header = in.header();
+    const Imath::Box2i& data = header.dataWindow();
+    const Imath::Box2i& display = header.displayWindow();
+    const int width = data.max.x - data.min.x + 1;
+    const int height = data.max.y - data.min.y + 1;
+    if (data.min.x != 0 || data.min.y != 0 || data != display) {
+      throw_input_error(
+          where, "dataWindow", "a data window equal to the display window, starting at (0, 0)",
+          "(" + std::to_string(data.min.x) + ", " + std::to_string(data.min.y) + ") - (" +
+              std::to_string(data.max.x) + ", " + std::to_string(data.max.y) + ")");
+    }
+    if (static_cast<int64_t>(width) * height > (int64_t{1} << 28)) {
+      throw_input_error(where, "dataWindow", "at most 2^28 pixels",
+                        std::to_string(width) + " x " + std::to_string(height));
+    }
+    if ((expected_width >= 0 && width != expected_width) ||
+        (expected_height >= 0 && height != expected_height)) {
+      throw_input_error(where, "size",
+                        std::to_string(expected_width) + " x " + std::to_string(expected_height),
+                        std::to_string(width) + " x " + std::to_string(height));
+    }
+    const Imf::ChannelList& channels = header.channels();
+    for (const ChannelSpec& spec : kChannels) {
+      const Imf::Channel* channel = channels.findChannel(spec.name);
+      if (!channel) {
+        throw_input_error(where, std::string("channel \"") + spec.name + "\"",
+                          std::string("a ") + type_name(spec.type) + " channel", "missing");
+      }
+      if (channel->type != spec.type) {
+        throw_input_error(where, std::string("channel \"") + spec.name + "\"",
+                          std::string("pixel type ") + type_name(spec.type),
+                          type_name(channel->type));
+      }
+      if (channel->xSampling != 1 || channel->ySampling != 1) {
+        throw_input_error(
+            where, std::string("channel \"") + spec.name + "\"", "sampling 1 x 1",
+            std::to_string(channel->xSampling) + " x " + std::to_string(channel->ySampling));
+      }
+    }
+    if (!in.isComplete()) {
+      throw_input_error(where, "", "a complete OpenEXR file", "missing scan lines (truncated?)");
+    }
+    labels.resize(width, height);
+    std::array<char*, kChannels.size()> bases{};
+    for (size_t i = 0; i < kChannels.size(); ++i) bases[i] = channel_data(labels, i);
+    in.setFrameBuffer(frame_buffer(bases.data(), width));
+    in.readPixels(data.min.y, data.max.y);
+  } catch (const Error&) {
+    throw;
+  } catch (const std::exception& exception) {
+    throw_input_error(where, "", "a readable OpenEXR label file", exception.what());
+  }
+  return labels;
+}
+
+}  // namespace rdpn

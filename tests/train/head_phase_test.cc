@@ -1,0 +1,127 @@
+// The head phase: RDPN's pose predictor trained alone on exact geometric maps of random poses.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cstdio>
+#include <filesystem>
+#include <vector>
+
+#include "tests/train/test_data.h"
+#include "train/data/pose_encoding.h"
+#include "train/metrics/pose_error.h"
+#include "train/training/checkpoint.h"
+#include "train/training/dataset.h"
+#include "train/training/head_maps.h"
+#include "train/training/loader.h"
+#include "train/training/trainer.h"
+
+namespace rdpn::train {
+namespace {
+namespace fs = std::filesystem;
+
+// Median rotation error (deg) of the head on exact maps of `count` random poses drawn from
+// stream `seed` (the training stream is another one: these poses are unseen).
+double median_rotation_error(RdpnNet& net, const TrainConfig& c, const Dataset& dataset,
+                             uint64_t seed, int count) {
+  torch::NoGradGuard no_grad;
+  net->eval();
+  LoaderOptions o;
+  o.batch_size = count;
+  o.threads = 0;
+  o.seed = seed;
+  o.random_rotations = true;
+  Loader loader(dataset, c.sample_options(), c.model.residual, o);
+  const Batch batch = loader.next();
+  HeadMapOptions exact;
+  exact.enabled = false;
+  const HeadMaps maps =
+      make_head_maps(batch.targets, batch.input, neighbour_anchors(dataset.objects()),
+                     c.model.residual, exact, seed, 0);
+  NetOutput out;
+  net->predict_pose(maps.maps, maps.input, &out);
+  const auto r = rotation_from_6d(out.rot6d).to(torch::kDouble);
+  const auto r_gt = batch.targets.rot_allo.to(torch::kDouble);
+  std::vector<double> errors;
+  for (int i = 0; i < count; ++i) {
+    Eigen::Matrix3d a, b;
+    for (int row = 0; row < 3; ++row)
+      for (int col = 0; col < 3; ++col) {
+        a(row, col) = r[i][row][col].item<double>();
+        b(row, col) = r_gt[i][row][col].item<double>();
+      }
+    errors.push_back(metrics::rotation_error_deg(a, b));
+  }
+  std::nth_element(errors.begin(), errors.begin() + count / 2, errors.end());
+  return errors[count / 2];
+}
+
+TEST(HeadPhase, CorruptedMapsStayInRangeAndDeterministic) {
+  TrainConfig c = test::tiny_config(test::fresh_dir());
+  Dataset dataset(c.data, c.object_table_options());
+  dataset.enable_random_poses();
+  LoaderOptions o;
+  o.batch_size = 4;
+  o.threads = 0;
+  o.random_rotations = true;
+  Loader loader(dataset, c.sample_options(), true, o);
+  const Batch batch = loader.next();
+  const auto neighbours = neighbour_anchors(dataset.objects());
+  ASSERT_EQ(neighbours.size(1), c.model.anchors);
+  ASSERT_EQ(neighbours.size(2), 3);
+  // No anchor is its own neighbour.
+  const auto self = torch::arange(c.model.anchors).view({1, -1, 1});
+  EXPECT_EQ((neighbours == self).sum().item<int64_t>(), 0);
+  const HeadMaps a =
+      make_head_maps(batch.targets, batch.input, neighbours, true, c.head.maps, 5, 3);
+  const HeadMaps b =
+      make_head_maps(batch.targets, batch.input, neighbours, true, c.head.maps, 5, 3);
+  EXPECT_TRUE(torch::equal(a.maps.coordinates, b.maps.coordinates));
+  EXPECT_TRUE(torch::equal(a.maps.region_prob, b.maps.region_prob));
+  EXPECT_FALSE(torch::equal(a.maps.coordinates, batch.targets.coord));
+  EXPECT_GE(a.maps.mask.min().item<float>(), 0.f);
+  EXPECT_LE(a.maps.mask.max().item<float>(), 1.f);
+  const auto sums = a.maps.region_prob.sum(1);
+  EXPECT_LT((sums - 1).abs().max().item<float>(), 1e-4f);
+  // The random-pose samples are exact: every visible pixel has a region and depth.
+  const auto visible = batch.targets.mask.squeeze(1) > 0.5;
+  ASSERT_GT(visible.sum().item<int64_t>(), 20);
+  EXPECT_EQ((batch.targets.region.masked_select(visible) == 0).sum().item<int64_t>(), 0);
+  EXPECT_EQ((batch.input.xyz_out.select(1, 2).masked_select(visible) <= 0).sum().item<int64_t>(),
+            0);
+}
+
+// The head alone, trained for a short budget on exact maps of random rotations, reads the
+// rotation off exact maps of rotations it has not seen.
+TEST(HeadPhase, RotationOfUnseenPosesFromExactMapsBelow10Degrees) {
+  TrainConfig c = test::tiny_config(test::fresh_dir());
+  c.data.obj_ids = {4};  // an object without symmetries (assets/symmetries.json)
+  c.data.max_instances = 0;
+  c.model.pose_channels = 64;
+  c.model.pose_groups = 16;
+  c.model.pose_fc = {256, 128};
+  c.head.steps = 1000;
+  c.head.batch_size = 32;
+  c.head.lr = 3e-3;
+  c.head.maps.enabled = false;
+  c.run.steps = 0;
+  c.run.threads = 2;
+  c.run.log_every = 50;
+  c.run.checkpoint_every = 1000;
+  const FitResult result = fit(c, {false, -1, false});
+  ASSERT_EQ(result.last_step, 1000);
+  RdpnNet net(c.model);
+  load_checkpoint(result.checkpoint, net, nullptr);
+  Dataset dataset(c.data, c.object_table_options());
+  dataset.enable_random_poses();
+  RdpnNet untrained(c.model);
+  const double before = median_rotation_error(untrained, c, dataset, 99, 64);
+  const double after = median_rotation_error(net, c, dataset, 99, 64);
+  std::printf(
+      "head on exact maps of unseen poses: median rotation error %.1f deg (untrained %.1f)\n",
+      after, before);
+  EXPECT_GT(before, 60.0) << "an untrained head should be far off";
+  EXPECT_LT(after, 10.0) << "median rotation error on unseen poses (deg), untrained " << before;
+}
+
+}  // namespace
+}  // namespace rdpn::train

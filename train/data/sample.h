@@ -1,0 +1,72 @@
+#pragma once
+// One training example (DESIGN.md section 5): the crop of one instance, its inputs and targets.
+//
+// Resolutions follow from the input size n: inputs at n x n, the fusion maps at n/8 (32 at 256)
+// and the decoder's maps at m = n/4 (64 at 256: "Cxyz64", the UV map and every target).
+// Tensor units (the tensor boundary of DESIGN.md section 3):
+//   rgb      [3, n, n]  RGB / 255
+//   xyz_*    [3, s, s]  camera xyz / xyz_scale_mm (default metres), times side / n with xyz_zoom
+//                       (side: the crop's side in image pixels), 0 where depth is missing
+//   uv       [2, m, m]  full-image pixel coordinates / (width, height)
+//   mask     [1, m, m]  visible mask of the instance (0 / 1)
+//   region   [m, m]     int64, 1 + nearest anchor at visible pixels, 0 elsewhere
+//   residual [3, m, m]  (X_obj - anchor) / scale (object_table.h), 0 outside the mask
+//   coord    [3, m, m]  (X_obj - bbox centre) / scale, 0 outside the mask (plain-coordinate mode)
+//   rot_allo [3, 3], t_mm [3], site [3] (pose_encoding.h), k_org [3, 3], box [3] (cx, cy, side)
+#include <torch/torch.h>
+
+#include <opencv2/core.hpp>
+#include <vector>
+
+#include "render/geometry/camera.h"
+#include "render/io/bop_io.h"
+#include "render/util/random.h"
+#include "train/data/augment.h"
+#include "train/data/crop.h"
+#include "train/data/object_table.h"
+
+namespace rdpn::train {
+
+/// One full image with its labels, as read from a BOP split (or rendered).
+struct Frame {
+  cv::Mat bgr;       // CV_8UC3
+  cv::Mat depth_mm;  // CV_32F, 0 = none
+  cv::Mat instance;  // CV_32F (exact small integers: warpAffine has no int32), gt index + 1
+  cv::Mat obj_xyz;   // CV_32FC3, object coordinates of the visible point, mm
+  Intrinsics k;
+  std::vector<GtInstance> gt;
+};
+
+struct SampleOptions {
+  int input_size = 256;
+  bool k_crop = true;  // false: back-project the crop with K_org (the paper's ablation)
+  double xyz_scale_mm = 1000.0;
+  // true (the official loader): camera xyz also divided by the crop's zoom ratio n / side, the
+  // SITE z target's divisor, so the input's z at the object is about that target.
+  bool xyz_zoom = false;
+  ZoomInOptions zoom;
+  AugmentOptions augment;
+};
+
+struct Sample {
+  torch::Tensor rgb, xyz, xyz_fuse, xyz_out, uv;
+  torch::Tensor mask, region, residual, coord;
+  torch::Tensor rot_allo, t_mm, site, k_org, box;
+  int64_t obj_row = 0;
+};
+
+/// The sample of instance `gt_index` of `frame` with box `bbox_xywh` (BOP convention). With
+/// `rng`, Dynamic Zoom-In and augmentation (training); without, the box as given.
+Sample make_sample(const Frame& frame, int gt_index, const double bbox_xywh[4],
+                   const ObjectEntry& object, int64_t obj_row, const SampleOptions& options,
+                   Rng* rng);
+
+/// The inputs of one test-time crop (no labels: targets and pose tensors stay undefined; k_org
+/// and box are set): box (x, y, w, h) as given, no augmentation. bgr CV_8UC3, depth CV_32F mm.
+Sample make_test_sample(const cv::Mat& bgr, const cv::Mat& depth_mm, const Intrinsics& k,
+                        const double bbox_xywh[4], int64_t obj_row, const SampleOptions& options);
+
+/// CHW float tensor of an HWC float cv::Mat (copied).
+torch::Tensor to_chw(const cv::Mat& image);
+
+}  // namespace rdpn::train

@@ -1,0 +1,88 @@
+#pragma once
+// The RDPN network (DESIGN.md section 5):
+//   ResNet encoder -> [B, 8w, n/32, n/32] -> upsampled x4 to n/8 (32 x 32 at n = 256)
+//   xyz fusion at n/8: 1x1 conv to fuse_rgb_channels, concat xyz (3), 1x1 convs fuse_channels,
+//     plus their global max-pool tiled back -> [B, 2 * fuse_channels.back(), n/8, n/8]
+//   decoder: transposed conv (x2) to decoder_channels at n/4, decoder_conv_pairs x two 3x3 convs,
+//     1x1 conv to 1 (mask logit) + 3 (residual or coordinates) + K + 1 (region logits)
+//   pose predictor on [coordinates, argmax-anchor coordinates, region attention, UV, Cxyz64]
+//     (each by the switches; optionally times the predicted mask): three 3x3 stride-2 convs with
+//     GroupNorm, FCs, then 6 (allocentric 6D rotation) and 3 (SITE translation).
+#include <torch/torch.h>
+
+#include "train/model/net_options.h"
+#include "train/model/resnet.h"
+
+namespace rdpn::train {
+
+struct NetInput {
+  torch::Tensor rgb;       // [B, 3, n, n]
+  torch::Tensor xyz_fuse;  // [B, 3, n/8, n/8]
+  torch::Tensor xyz_out;   // [B, 3, m, m] (Cxyz64)
+  torch::Tensor uv;        // [B, 2, m, m]
+  torch::Tensor anchors;   // [B, K, 3] normalised anchors of each sample's object (residual mode)
+};
+
+struct NetOutput {
+  torch::Tensor mask_logit;    // [B, 1, m, m]
+  torch::Tensor coordinates;   // [B, 3, m, m] residual (RDPN) or object coordinates (plain)
+  torch::Tensor region_logit;  // [B, K + 1, m, m] (undefined in plain mode)
+  torch::Tensor rot6d;         // [B, 6] allocentric
+  torch::Tensor site;          // [B, 3]
+};
+
+/// What the pose predictor reads besides the network inputs: the decoder's maps, or exact
+/// geometric maps when the head is trained alone (training/head_maps.h). Shapes at m x m.
+struct PoseMaps {
+  torch::Tensor mask;         // [B, 1, m, m] attention weight in [0, 1] (mask probability)
+  torch::Tensor coordinates;  // [B, 3, m, m] residual (RDPN) or object coordinates (plain)
+  torch::Tensor region_prob;  // [B, K, m, m] probabilities over the K anchors (residual mode)
+};
+
+class RdpnNetImpl : public torch::nn::Module {
+ public:
+  explicit RdpnNetImpl(const NetOptions& options);
+  NetOutput forward(const NetInput& input);
+  const NetOptions& options() const { return options_; }
+
+  /// The pose predictor's maps read off the decoder's output (sigmoid mask, softmax regions).
+  PoseMaps decoder_maps(const NetOutput& out) const;
+  /// The pose predictor alone: sets out->rot6d (allocentric 6D) and out->site from `maps` and
+  /// the inputs' UV, Cxyz64 and anchors.
+  void predict_pose(const PoseMaps& maps, const NetInput& input, NetOutput* out);
+  /// The parameters of the pose predictor (its convolutions, GroupNorms and linear layers).
+  std::vector<torch::Tensor> pose_head_parameters() const;
+
+ private:
+  torch::Tensor fuse(const torch::Tensor& rgb_features, const torch::Tensor& xyz);
+  torch::Tensor decode(const torch::Tensor& fused);
+  torch::Tensor pose_input(const PoseMaps& maps, const NetInput& input) const;
+  void init_pose_head();
+
+  NetOptions options_;
+  ResNetEncoder encoder_{nullptr};
+  torch::nn::Conv2d fuse_rgb_{nullptr};
+  torch::nn::BatchNorm2d fuse_rgb_bn_{nullptr};
+  std::vector<torch::nn::Conv2d> fuse_convs_;
+  std::vector<torch::nn::BatchNorm2d> fuse_bns_;
+  torch::nn::ConvTranspose2d up_{nullptr};
+  torch::nn::BatchNorm2d up_bn_{nullptr};
+  std::vector<torch::nn::Conv2d> dec_convs_;
+  std::vector<torch::nn::BatchNorm2d> dec_bns_;
+  torch::nn::Conv2d head_{nullptr};
+  std::vector<torch::nn::Conv2d> pose_convs_;
+  std::vector<torch::nn::GroupNorm> pose_gns_;
+  std::vector<torch::nn::Linear> pose_fcs_;
+  torch::nn::Linear fc_rot_{nullptr}, fc_site_{nullptr};
+};
+TORCH_MODULE(RdpnNet);
+
+/// Number of parameters (weights and biases; BatchNorm running statistics not counted).
+int64_t parameter_count(RdpnNet& net);
+/// FLOPs of one forward pass per sample (2 x multiply-accumulates of convolutions and linear
+/// layers), measured on a zero input of batch 1 in eval mode.
+double forward_flops(RdpnNet& net);
+/// A zero NetInput of batch `batch` for these options.
+NetInput zero_input(const NetOptions& options, int batch);
+
+}  // namespace rdpn::train

@@ -1,0 +1,217 @@
+#include "train/training/dataset.h"
+
+#include <algorithm>
+#include <set>
+
+#include "render/io/label_file.h"
+#include "render/util/error.h"
+#include "train/data/rgbd_io.h"
+
+namespace rdpn::train {
+namespace fs = std::filesystem;
+
+namespace {
+
+// DATASET/SPLIT without a trailing separator, so that parent_path() is DATASET.
+fs::path split_folder(const std::string& text) {
+  fs::path dir = fs::path(text).lexically_normal();
+  if (dir.filename().empty()) dir = dir.parent_path();
+  return dir;
+}
+
+}  // namespace
+
+Dataset::Dataset(const DataConfig& data, const ObjectTableOptions& table_options) : data_(data) {
+  if (data_.splits.empty()) throw_input_error("", "data.splits", "at least one BOP split", "none");
+  const fs::path models = data_.models.empty()
+                              ? split_folder(data_.splits[0]).parent_path() / "models"
+                              : fs::path(data_.models);
+  db_ = ObjectDb::load(models, table_options.anchors);
+  const std::set<int> wanted(data_.obj_ids.begin(), data_.obj_ids.end());
+  std::set<int> used;
+  bool need_renderer = false;
+  for (size_t split = 0; split < data_.splits.size(); ++split) {
+    const fs::path split_dir = split_folder(data_.splits[split]);
+    const std::vector<int> scene_ids = list_scene_ids(split_dir);
+    if (scene_ids.empty())
+      throw_input_error(split_dir.string(), "", "scene folders {scene_id:06d}", "none");
+    std::pair<int, int> size{0, 0};
+    for (const int scene_id : scene_ids) {
+      Scene s;
+      s.paths.dir = split_dir / zero_padded6(scene_id);
+      s.gt = read_scene_gt(s.paths.scene_gt());
+      if (size.first == 0) size = split_image_size(split_dir, s.paths, s.gt);
+      s.camera = read_scene_camera(s.paths.scene_camera(), size.first, size.second);
+      const SceneGtInfo info = read_scene_gt_info(s.paths.scene_gt_info());
+      for (const auto& [im_id, instances] : s.gt) {
+        const auto it = info.find(im_id);
+        if (it == info.end() || it->second.size() != instances.size())
+          throw_input_error(s.paths.scene_gt_info().string(), std::to_string(im_id),
+                            std::to_string(instances.size()) + " instances as in scene_gt.json",
+                            it == info.end() ? "none" : std::to_string(it->second.size()));
+        if (!s.camera.count(im_id))
+          throw_input_error(s.paths.scene_camera().string(), std::to_string(im_id), "an entry",
+                            "none");
+        const bool has_labels = fs::exists(s.paths.labels(im_id));
+        if (data_.labels == "files" && !has_labels)
+          throw_input_error(s.paths.labels(im_id).string(), "", "a label file (data.labels: files)",
+                            "none");
+        for (size_t g = 0; g < instances.size(); ++g) {
+          const GtInfo& gi = it->second[g];
+          if (gi.visib_fract <= data_.visib_fract_min || gi.bbox_visib[2] <= 0) continue;
+          if (!wanted.empty() && !wanted.count(instances[g].obj_id)) continue;
+          if (!db_.contains(instances[g].obj_id))
+            throw_input_error(s.paths.scene_gt().string(), "obj_id",
+                              "an object of " + models.string(),
+                              std::to_string(instances[g].obj_id));
+          InstanceRef ref;
+          ref.split = static_cast<int>(split);
+          ref.scene_id = scene_id;
+          ref.im_id = im_id;
+          ref.gt_index = static_cast<int>(g);
+          ref.obj_id = instances[g].obj_id;
+          for (int c = 0; c < 4; ++c) ref.bbox_visib[c] = gi.bbox_visib[c];
+          instances_.push_back(ref);
+          used.insert(ref.obj_id);
+          need_renderer = need_renderer || !has_labels || data_.labels == "render";
+        }
+      }
+      scenes_.emplace(std::make_pair(static_cast<int>(split), scene_id), std::move(s));
+    }
+  }
+  if (data_.max_instances > 0 && instances_.size() > static_cast<size_t>(data_.max_instances)) {
+    instances_.resize(data_.max_instances);
+    used.clear();
+    for (const auto& ref : instances_) used.insert(ref.obj_id);
+  }
+  if (instances_.empty())
+    throw_input_error(data_.splits[0], "instances",
+                      "at least one with visib_fract > " + std::to_string(data_.visib_fract_min),
+                      "none");
+  table_ = make_object_table(db_, std::vector<int>(used.begin(), used.end()), table_options);
+  if (need_renderer) renderer_ = std::make_unique<LabelRenderer>(db_);
+}
+
+Dataset::~Dataset() = default;
+
+const Dataset::Scene& Dataset::scene(const InstanceRef& ref) const {
+  return scenes_.at({ref.split, ref.scene_id});
+}
+
+bool Dataset::renders_labels(const InstanceRef& ref) const {
+  return data_.labels == "render" || !fs::exists(scene(ref).paths.labels(ref.im_id));
+}
+
+Frame Dataset::load_frame(const InstanceRef& ref) const {
+  const Scene& s = scene(ref);
+  const ImageCamera& camera = s.camera.at(ref.im_id);
+  Frame frame;
+  frame.k = camera.intrinsics;
+  frame.gt = s.gt.at(ref.im_id);
+  const int w = frame.k.width, h = frame.k.height;
+  RgbdImage image = read_bop_rgbd(s.paths, ref.im_id, camera);
+  frame.bgr = std::move(image.bgr);
+  frame.depth_mm = std::move(image.depth_mm);
+  LabelImage labels;
+  if (renders_labels(ref)) {
+    LabelPassOptions options;
+    options.amodal = false;
+    labels = renderer_->render(frame.k, frame.gt, options).labels;
+  } else {
+    labels = read_label_exr(s.paths.labels(ref.im_id), w, h);
+  }
+  frame.instance = cv::Mat(h, w, CV_32F);
+  frame.obj_xyz = cv::Mat(h, w, CV_32FC3);
+  for (int v = 0; v < h; ++v) {
+    float* inst = frame.instance.ptr<float>(v);
+    cv::Vec3f* xyz = frame.obj_xyz.ptr<cv::Vec3f>(v);
+    for (int u = 0; u < w; ++u) {
+      const size_t i = static_cast<size_t>(v) * w + u;
+      inst[u] = static_cast<float>(labels.instance[i]);
+      xyz[u] = cv::Vec3f(labels.obj_x[i], labels.obj_y[i], labels.obj_z[i]);
+    }
+  }
+  return frame;
+}
+
+std::shared_ptr<const Frame> Dataset::frame(const InstanceRef& ref) const {
+  const std::array<int, 3> key{ref.split, ref.scene_id, ref.im_id};
+  if (data_.cache_frames > 0) {
+    std::lock_guard<std::mutex> lock(cache_mutex_);
+    const auto it = cache_.find(key);
+    if (it != cache_.end()) return it->second;
+  }
+  auto loaded = std::make_shared<const Frame>(load_frame(ref));
+  if (data_.cache_frames > 0) {
+    std::lock_guard<std::mutex> lock(cache_mutex_);
+    if (cache_.emplace(key, loaded).second) cache_order_.push_back(key);
+    while (cache_order_.size() > static_cast<size_t>(data_.cache_frames)) {
+      cache_.erase(cache_order_.front());
+      cache_order_.pop_front();
+    }
+  }
+  return loaded;
+}
+
+Sample Dataset::sample(size_t index, const SampleOptions& options, Rng* rng) const {
+  const InstanceRef& ref = instances_.at(index);
+  const std::shared_ptr<const Frame> loaded = frame(ref);
+  const Frame& frame = *loaded;
+  const int row = table_.row(ref.obj_id);
+  return make_sample(frame, ref.gt_index, ref.bbox_visib.data(), table_.entries[row], row, options,
+                     rng);
+}
+
+void Dataset::enable_random_poses() {
+  if (!renderer_) renderer_ = std::make_unique<LabelRenderer>(db_);
+}
+
+Sample Dataset::random_pose_sample(size_t index, const SampleOptions& options, Rng& rng) const {
+  RDPN_CHECK(renderer_ != nullptr) << "enable_random_poses() was not called";
+  const InstanceRef& ref = instances_.at(index);
+  const Scene& s = scene(ref);
+  Frame frame;
+  frame.k = s.camera.at(ref.im_id).intrinsics;
+  const int w = frame.k.width, h = frame.k.height;
+  const GtInstance& original = s.gt.at(ref.im_id).at(ref.gt_index);
+  LabelPassOptions pass;
+  pass.amodal = false;
+  // A rotation that leaves some of the object in view (the original translation nearly always
+  // does; a few tries cover the rest).
+  for (int attempt = 0;; ++attempt) {
+    GtInstance instance = original;
+    instance.cam_from_obj.R = rng.rotation();
+    instance.cam_from_obj.t_mm *= rng.uniform(0.8, 1.25);
+    frame.gt = {instance};
+    const LabelImage labels = renderer_->render(frame.k, frame.gt, pass).labels;
+    int x0 = w, y0 = h, x1 = -1, y1 = -1;
+    frame.instance = cv::Mat(h, w, CV_32F);
+    frame.obj_xyz = cv::Mat(h, w, CV_32FC3);
+    frame.depth_mm = cv::Mat(h, w, CV_32F);
+    for (int v = 0; v < h; ++v) {
+      float* inst = frame.instance.ptr<float>(v);
+      float* depth = frame.depth_mm.ptr<float>(v);
+      cv::Vec3f* xyz = frame.obj_xyz.ptr<cv::Vec3f>(v);
+      for (int u = 0; u < w; ++u) {
+        const size_t i = static_cast<size_t>(v) * w + u;
+        inst[u] = static_cast<float>(labels.instance[i]);
+        depth[u] = labels.depth_mm[i];
+        xyz[u] = cv::Vec3f(labels.obj_x[i], labels.obj_y[i], labels.obj_z[i]);
+        if (labels.instance[i] != 0) {
+          x0 = std::min(x0, u), x1 = std::max(x1, u);
+          y0 = std::min(y0, v), y1 = std::max(y1, v);
+        }
+      }
+    }
+    if (x1 < 0 && attempt < 8) continue;
+    if (x1 < 0)
+      throw_input_error(s.paths.scene_gt().string(), "instance " + std::to_string(ref.gt_index),
+                        "an object that stays in view at random rotations", "none in view");
+    frame.bgr = cv::Mat::zeros(h, w, CV_8UC3);
+    const double box[4] = {double(x0), double(y0), double(x1 - x0), double(y1 - y0)};
+    const int row = table_.row(ref.obj_id);
+    return make_sample(frame, 0, box, table_.entries[row], row, options, &rng);
+  }
+}
+
+}  // namespace rdpn::train

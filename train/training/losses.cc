@@ -44,10 +44,17 @@ torch::Tensor symmetric_pm_loss(const torch::Tensor& r_pred, const torch::Tensor
   {
     torch::NoGradGuard no_grad;
     const auto candidates = torch::matmul(r_gt.unsqueeze(1), symmetries);  // [B, S, 3, 3]
+    // The closest symmetric ground truth is chosen on at most kChoicePoints points spread over
+    // the P (every stride-th): [B, S, P, 3] for every candidate is most of a large batch's time.
+    constexpr int64_t kChoicePoints = 256;
+    const int64_t p = points.size(1), stride = (p + kChoicePoints - 1) / kChoicePoints;
+    const auto some = points.slice(1, 0, p, stride);
     const auto candidate_points =
-        torch::matmul(points.unsqueeze(1), candidates.transpose(2, 3));  // [B, S, P, 3]
+        torch::matmul(some.unsqueeze(1), candidates.transpose(2, 3));  // [B, S, P', 3]
     const auto distance =
-        (candidate_points - pred_points.detach().unsqueeze(1)).abs().mean({2, 3});  // [B, S]
+        (candidate_points - pred_points.detach().slice(1, 0, p, stride).unsqueeze(1))
+            .abs()
+            .mean({2, 3});  // [B, S]
     const auto best = distance.argmin(1);
     r_sym = candidates.index({torch::arange(r_gt.size(0)), best});  // [B, 3, 3]
   }

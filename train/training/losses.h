@@ -7,7 +7,8 @@
 //   rot       point matching: mean over points and axes of |R_pred p - R_sym p| (rot_sum_xyz:
 //             summed over x, y, z per point, three times that, as GDR-Net's pm_loss), p the model
 //             points divided by the largest extent, R_sym the symmetric ground truth closest to
-//             the prediction (in this same distance); allocentric rotations
+//             the prediction (in this same distance, on at most 256 of the points spread over
+//             them); allocentric rotations
 //   centroid  mean L1 of the SITE centroid offsets; z: mean L1 of the SITE relative depth
 #include <torch/torch.h>
 

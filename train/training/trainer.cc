@@ -281,7 +281,10 @@ FitResult fit(const TrainConfig& config, const FitOptions& options) {
     loader_options.prefetch = run.prefetch;
     loader_options.seed = phase.head ? run.seed + 0x4EAD : run.seed;
     loader_options.random_rotations = phase.head && config.head.random_rotations;
-    Loader loader(dataset, sample_options, config.model.residual, loader_options,
+    // The head phase reads no colour, and makes its own corruption (head_maps.h): no augmentation.
+    SampleOptions phase_samples = sample_options;
+    if (phase.head) phase_samples.augment.enabled = false;
+    Loader loader(dataset, phase_samples, config.model.residual, loader_options,
                   step - phase.first);
     auto interval_start = Clock::now();
     double interval_wait = 0;

@@ -21,17 +21,13 @@ namespace rdpn::train {
 namespace {
 namespace fs = std::filesystem;
 
-SampleOptions sample_options(const TrainConfig& c) {
-  return c.sample_options();
-}
-
 TEST(Dataset, SamplesAgreeWithTheirLabels) {
   TrainConfig c = test::tiny_config(test::fresh_dir());
   c.data.max_instances = 0;
   const Dataset dataset(c.data, c.object_table_options());
   ASSERT_GE(dataset.size(), 4u);
   const ObjectTable& objects = dataset.objects();
-  const SampleOptions options = sample_options(c);
+  const SampleOptions options = c.sample_options();
   for (size_t i = 0; i < dataset.size(); ++i) {
     const Sample s = dataset.sample(i, options, nullptr);
     const int64_t m = c.model.output_size();
@@ -57,7 +53,7 @@ TEST(Dataset, SamplesAgreeWithTheirLabels) {
   Rng r1(5, 9), r2(5, 9);
   TrainConfig aug = c;
   aug.augment.enabled = true;
-  const SampleOptions augmented = sample_options(aug);
+  const SampleOptions augmented = aug.sample_options();
   EXPECT_TRUE(
       torch::equal(dataset.sample(1, augmented, &r1).rgb, dataset.sample(1, augmented, &r2).rgb));
 }
@@ -68,7 +64,7 @@ TEST(Dataset, TargetCoordinatesAtTheGtPoseMeetTheCameraXyzMap) {
   TrainConfig c = test::tiny_config(test::fresh_dir());
   c.data.max_instances = 0;
   const Dataset dataset(c.data, c.object_table_options());
-  const SampleOptions options = sample_options(c);
+  const SampleOptions options = c.sample_options();
   for (size_t i = 0; i < dataset.size(); ++i) {
     const Sample s = dataset.sample(i, options, nullptr);
     const InstanceRef& ref = dataset.instance(i);
@@ -102,7 +98,7 @@ TEST(Dataset, RenderedLabelsGiveTheSameTargetsAsLabelFiles) {
   const Dataset rendered(c.data, c.object_table_options());
   ASSERT_TRUE(rendered.renders_labels(rendered.instance(0)));
   ASSERT_FALSE(files.renders_labels(files.instance(0)));
-  const SampleOptions options = sample_options(c);
+  const SampleOptions options = c.sample_options();
   for (size_t i = 0; i < files.size(); ++i) {
     const Sample a = files.sample(i, options, nullptr), b = rendered.sample(i, options, nullptr);
     EXPECT_TRUE(torch::equal(a.mask, b.mask));
@@ -119,9 +115,9 @@ TEST(Loader, SameBatchesWhateverTheThreadCount) {
   LoaderOptions o;
   o.batch_size = 3;  // batches straddle epochs of 4 samples
   o.threads = 0;
-  Loader inline_loader(dataset, sample_options(c), true, o);
+  Loader inline_loader(dataset, c.sample_options(), true, o);
   o.threads = 2;
-  Loader threaded(dataset, sample_options(c), true, o, 0);
+  Loader threaded(dataset, c.sample_options(), true, o, 0);
   for (int b = 0; b < 4; ++b) {
     const Batch x = inline_loader.next(), y = threaded.next();
     EXPECT_EQ(x.index, b);
@@ -129,7 +125,7 @@ TEST(Loader, SameBatchesWhateverTheThreadCount) {
     EXPECT_TRUE(torch::equal(x.targets.site, y.targets.site)) << "batch " << b;
   }
   // A loader started at batch 2 (a resumed run) gives batch 2 first.
-  Loader resumed(dataset, sample_options(c), true, o, 2);
+  Loader resumed(dataset, c.sample_options(), true, o, 2);
   EXPECT_TRUE(torch::equal(resumed.next().input.rgb, inline_loader.make(2).input.rgb));
 }
 

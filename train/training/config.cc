@@ -186,16 +186,8 @@ TrainConfig parse_config(const std::string& yaml_text, const std::string& where,
   model.get("backbone_depth", m.backbone_depth);
   model.get("backbone_width", m.backbone_width);
   model.get("anchors", m.anchors);
-  std::string coordinates = m.residual ? "residual" : "plain";
-  model.get("coordinates", coordinates);
-  if (coordinates != "residual" && coordinates != "plain")
-    throw_input_error(where, "model.coordinates", "residual or plain", coordinates);
-  m.residual = coordinates == "residual";
-  std::string intrinsics = m.k_crop ? "crop" : "org";
-  model.get("intrinsics", intrinsics);
-  if (intrinsics != "crop" && intrinsics != "org")
-    throw_input_error(where, "model.intrinsics", "crop or org", intrinsics);
-  m.k_crop = intrinsics == "crop";
+  get_choice(model, "coordinates", "residual", "plain", m.residual, where);
+  get_choice(model, "intrinsics", "crop", "org", m.k_crop, where);
   std::string correspondences = to_string(m.correspondences);
   model.get("correspondences", correspondences);
   m.correspondences = parse_correspondences(correspondences, where + ": model.correspondences");

@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <set>
 
+#include <opencv2/imgproc.hpp>
+
 #include "render/io/label_file.h"
 #include "render/util/error.h"
 #include "train/data/rgbd_io.h"
@@ -17,6 +19,22 @@ fs::path split_folder(const std::string& text) {
   fs::path dir = fs::path(text).lexically_normal();
   if (dir.filename().empty()) dir = dir.parent_path();
   return dir;
+}
+
+// frame->instance (CV_32F) and frame->obj_xyz (CV_32FC3, mm) from the maps of `labels`.
+void set_label_maps(const LabelImage& labels, Frame* frame) {
+  const int w = labels.width, h = labels.height;
+  frame->instance = cv::Mat(h, w, CV_32F);
+  frame->obj_xyz = cv::Mat(h, w, CV_32FC3);
+  for (int v = 0; v < h; ++v) {
+    float* inst = frame->instance.ptr<float>(v);
+    cv::Vec3f* xyz = frame->obj_xyz.ptr<cv::Vec3f>(v);
+    for (int u = 0; u < w; ++u) {
+      const size_t i = static_cast<size_t>(v) * w + u;
+      inst[u] = static_cast<float>(labels.instance[i]);
+      xyz[u] = cv::Vec3f(labels.obj_x[i], labels.obj_y[i], labels.obj_z[i]);
+    }
+  }
 }
 
 }  // namespace
@@ -120,17 +138,7 @@ Frame Dataset::load_frame(const InstanceRef& ref) const {
   } else {
     labels = read_label_exr(s.paths.labels(ref.im_id), w, h);
   }
-  frame.instance = cv::Mat(h, w, CV_32F);
-  frame.obj_xyz = cv::Mat(h, w, CV_32FC3);
-  for (int v = 0; v < h; ++v) {
-    float* inst = frame.instance.ptr<float>(v);
-    cv::Vec3f* xyz = frame.obj_xyz.ptr<cv::Vec3f>(v);
-    for (int u = 0; u < w; ++u) {
-      const size_t i = static_cast<size_t>(v) * w + u;
-      inst[u] = static_cast<float>(labels.instance[i]);
-      xyz[u] = cv::Vec3f(labels.obj_x[i], labels.obj_y[i], labels.obj_z[i]);
-    }
-  }
+  set_label_maps(labels, &frame);
   return frame;
 }
 
@@ -184,31 +192,17 @@ Sample Dataset::random_pose_sample(size_t index, const SampleOptions& options, R
     instance.cam_from_obj.t_mm *= rng.uniform(0.8, 1.25);
     frame.gt = {instance};
     const LabelImage labels = renderer_->render(frame.k, frame.gt, pass).labels;
-    int x0 = w, y0 = h, x1 = -1, y1 = -1;
-    frame.instance = cv::Mat(h, w, CV_32F);
-    frame.obj_xyz = cv::Mat(h, w, CV_32FC3);
-    frame.depth_mm = cv::Mat(h, w, CV_32F);
-    for (int v = 0; v < h; ++v) {
-      float* inst = frame.instance.ptr<float>(v);
-      float* depth = frame.depth_mm.ptr<float>(v);
-      cv::Vec3f* xyz = frame.obj_xyz.ptr<cv::Vec3f>(v);
-      for (int u = 0; u < w; ++u) {
-        const size_t i = static_cast<size_t>(v) * w + u;
-        inst[u] = static_cast<float>(labels.instance[i]);
-        depth[u] = labels.depth_mm[i];
-        xyz[u] = cv::Vec3f(labels.obj_x[i], labels.obj_y[i], labels.obj_z[i]);
-        if (labels.instance[i] != 0) {
-          x0 = std::min(x0, u), x1 = std::max(x1, u);
-          y0 = std::min(y0, v), y1 = std::max(y1, v);
-        }
-      }
-    }
-    if (x1 < 0 && attempt < 8) continue;
-    if (x1 < 0)
+    set_label_maps(labels, &frame);
+    std::vector<cv::Point> visible;
+    cv::findNonZero(frame.instance != 0, visible);
+    if (visible.empty() && attempt < 8) continue;
+    if (visible.empty())
       throw_input_error(s.paths.scene_gt().string(), "instance " + std::to_string(ref.gt_index),
                         "an object that stays in view at random rotations", "none in view");
+    frame.depth_mm = cv::Mat(h, w, CV_32F, const_cast<float*>(labels.depth_mm.data())).clone();
     frame.bgr = cv::Mat::zeros(h, w, CV_8UC3);
-    const double box[4] = {double(x0), double(y0), double(x1 - x0), double(y1 - y0)};
+    const cv::Rect r = cv::boundingRect(visible);  // BOP's box: w = max - min
+    const double box[4] = {double(r.x), double(r.y), double(r.width - 1), double(r.height - 1)};
     const int row = table_.row(ref.obj_id);
     return make_sample(frame, 0, box, table_.entries[row], row, options, &rng);
   }

@@ -279,6 +279,7 @@ FitResult fit(const TrainConfig& config, const FitOptions& options) {
     loader_options.batch_size = phase.batch_size;
     loader_options.threads = run.loader_threads;
     loader_options.prefetch = run.prefetch;
+    // The head phase draws its own sample stream (its batches differ in size and kind).
     loader_options.seed = phase.head ? run.seed + 0x4EAD : run.seed;
     loader_options.random_rotations = phase.head && config.head.random_rotations;
     // The head phase reads no colour, and makes its own corruption (head_maps.h): no augmentation.
@@ -327,6 +328,7 @@ FitResult fit(const TrainConfig& config, const FitOptions& options) {
       optimizer->step(lr);
       ++step;
       ++interval_steps;
+      samples += phase.batch_size;
       result.total_losses.push_back(total);
 
       const bool log_now = step % run.log_every == 0 || step == phase_last;
@@ -350,8 +352,6 @@ FitResult fit(const TrainConfig& config, const FitOptions& options) {
       // A checkpoint at every interval, at the end of this run and at the end of the head phase.
       if (step % run.checkpoint_every == 0 || step == last || step == phase.last) save();
     }
-    samples += static_cast<double>(phase.batch_size) *
-               (phase_last - std::max(phase.first, result.first_step - 1));
     waited += loader.wait_seconds();
   }
   bar.finish();

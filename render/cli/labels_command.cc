@@ -75,7 +75,7 @@ Command add_labels_command(CLI::App& app) {
         static_cast<long long>(summary.images_bop19), options.visib_delta_mm,
         static_cast<long long>(summary.images_partition),
         (options.dataset_dir / options.split).c_str());
-    return 0;
+    return rdpn::kExitOk;
   };
 }
 

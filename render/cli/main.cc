@@ -1,7 +1,6 @@
 // rdpn-render: synthetic RGB-D data with exact RDPN labels, in the BOP format.
 #include <CLI/CLI.hpp>
 #include <cstdio>
-#include <exception>
 #include <map>
 
 #include "render/cli/commands.h"
@@ -19,18 +18,14 @@ int main(int argc, char** argv) {
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& error) {
-    return app.exit(error);
+    return app.exit(error) == 0 ? rdpn::kExitOk : rdpn::kExitBadInput;  // --help is no error
   }
   try {
     for (const auto& [name, run] : commands) {
       if (app.got_subcommand(name)) return run();
     }
-  } catch (const rdpn::Error& error) {
-    std::fprintf(stderr, "rdpn-render: error: %s\n", error.what());
-    return 2;
-  } catch (const std::exception& error) {
-    std::fprintf(stderr, "rdpn-render: internal error: %s\n", error.what());
-    return 3;
+  } catch (...) {
+    return rdpn::report_current_exception("rdpn-render");
   }
-  return 1;
+  return rdpn::kExitBadInput;
 }

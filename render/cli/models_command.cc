@@ -269,7 +269,7 @@ int run_models(const ModelsOptions& options) {
   }
   std::printf("wrote %zu models, models_info.json and anchors.json (K = %d) to %s\n",
               sources.size(), options.anchors, options.out.c_str());
-  return 0;
+  return rdpn::kExitOk;
 }
 
 }  // namespace

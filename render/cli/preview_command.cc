@@ -4,6 +4,7 @@
 #include <memory>
 
 #include "render/cli/commands.h"
+#include "render/util/error.h"
 #include "render/verify/contact_sheet.h"
 
 namespace rdpn::cli {
@@ -24,7 +25,7 @@ Command add_preview_command(CLI::App& app) {
   return [options, out]() {
     write_contact_sheet(*out, *options);
     std::printf("contact sheet: %s\n", out->c_str());
-    return 0;
+    return rdpn::kExitOk;
   };
 }
 

@@ -71,7 +71,7 @@ int run_recipe(const ScenesArgs& args, const CLI::App& command) {
   std::printf("rendered %d scenes (%d images), skipped %d complete scenes: %s\n",
               summary.scenes_rendered, summary.images, summary.scenes_skipped,
               (run.dataset_dir / recipe.split).c_str());
-  return 0;
+  return rdpn::kExitOk;
 }
 
 int run_flying(ScenesArgs& args, const CLI::App& command) {
@@ -96,7 +96,7 @@ int run_flying(ScenesArgs& args, const CLI::App& command) {
   std::printf("rendered %d scenes (%d images), skipped %d complete scenes: %s\n",
               summary.scenes_rendered, summary.images, summary.scenes_skipped,
               (options.dataset_dir / options.split).c_str());
-  return 0;
+  return rdpn::kExitOk;
 }
 
 }  // namespace

@@ -110,7 +110,7 @@ Command add_verify_command(CLI::App& app) {
       std::printf("report: %s\n", index.c_str());
     }
     std::fflush(stdout);
-    return result.passed() ? 0 : 1;
+    return result.passed() ? kExitOk : kExitCheckFailed;
   };
 }
 

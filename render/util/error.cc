@@ -1,5 +1,8 @@
 #include "render/util/error.h"
 
+#include <cstdio>
+#include <exception>
+
 namespace rdpn {
 
 std::string input_error(const std::string& file, const std::string& field,
@@ -22,6 +25,20 @@ std::string input_error(const std::string& file, const std::string& field,
 void throw_input_error(const std::string& file, const std::string& field,
                        const std::string& expected, const std::string& found) {
   throw Error(input_error(file, field, expected, found));
+}
+
+int report_current_exception(const char* program) {
+  try {
+    throw;
+  } catch (const Error& error) {
+    std::fprintf(stderr, "%s: error: %s\n", program, error.what());
+    return kExitBadInput;
+  } catch (const std::exception& error) {
+    std::fprintf(stderr, "%s: internal error: %s\n", program, error.what());
+  } catch (...) {
+    std::fprintf(stderr, "%s: internal error: unknown exception\n", program);
+  }
+  return kExitInternal;
 }
 
 namespace detail {

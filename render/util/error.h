@@ -5,7 +5,9 @@
 //   key or field, what was expected and what was found. Build messages with input_error().
 // - Internal invariants (programmer errors) use RDPN_CHECK, which throws rdpn::InternalError with
 //   the source location; it is never used to validate input.
-// - The CLI catches both, prints the message and exits non-zero (see cli/main.cc).
+// - Both binaries catch both, print the message and exit with the codes below
+//   (report_current_exception()): 0 ok, 1 a check failed (rdpn-render verify), 2 bad input,
+//   3 internal error.
 #include <sstream>
 #include <stdexcept>
 #include <string>
@@ -31,6 +33,14 @@ std::string input_error(const std::string& file, const std::string& field,
 /// Throws Error(input_error(...)).
 [[noreturn]] void throw_input_error(const std::string& file, const std::string& field,
                                     const std::string& expected, const std::string& found);
+
+/// The exit codes of rdpn-render and rdpn-train.
+enum ExitCode : int { kExitOk = 0, kExitCheckFailed = 1, kExitBadInput = 2, kExitInternal = 3 };
+
+/// Call inside a catch block: prints the exception in flight to stderr as "PROGRAM: error: ..."
+/// (rdpn::Error: kExitBadInput) or "PROGRAM: internal error: ..." (anything else:
+/// kExitInternal) and returns that code.
+int report_current_exception(const char* program);
 
 namespace detail {
 [[noreturn]] void fail_check(const char* condition, const char* file, int line,

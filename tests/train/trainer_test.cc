@@ -247,7 +247,7 @@ TEST(Cli, BadConfigExitsNonZeroNamingFileAndKey) {
   while ((n = std::fread(buffer.data(), 1, buffer.size(), pipe)) > 0)
     output.append(buffer.data(), n);
   const int status = ::pclose(pipe);
-  EXPECT_EQ(WEXITSTATUS(status), 1);
+  EXPECT_EQ(WEXITSTATUS(status), 2) << "bad input exits with 2 (render/util/error.h)";
   EXPECT_NE(output.find("bad.yaml"), std::string::npos) << output;
   EXPECT_NE(output.find("train.stepz"), std::string::npos) << output;
 }

@@ -48,7 +48,7 @@ int run_fit(const std::string& config_file, std::vector<std::string> sets, bool 
     std::printf("total loss: first %.5f, last %.5f\n", result.total_losses.front(),
                 result.total_losses.back());
   std::printf("checkpoint: %s\n", result.checkpoint.string().c_str());
-  return EXIT_SUCCESS;
+  return rdpn::kExitOk;
 }
 
 struct EvalArgs {
@@ -93,7 +93,7 @@ int run_eval(const EvalArgs& a) {
   rdpn::train::write_eval_report(a.out, result);
   std::printf("%s", rdpn::train::metrics_markdown(rdpn::train::summarise(result)).c_str());
   std::printf("report: %s/index.md\n", a.out.c_str());
-  return EXIT_SUCCESS;
+  return rdpn::kExitOk;
 }
 
 int run_infer(const std::string& checkpoint, const rdpn::train::InferOptions& options, int threads,
@@ -111,7 +111,7 @@ int run_infer(const std::string& checkpoint, const rdpn::train::InferOptions& op
                 1000 * r.time_s);
   std::printf("poses: %s, overlay: %s\n", (options.out / "poses.json").c_str(),
               (options.out / "overlay.png").c_str());
-  return EXIT_SUCCESS;
+  return rdpn::kExitOk;
 }
 
 int run_presets() {
@@ -125,7 +125,7 @@ int run_presets() {
                 options.input_size, options.backbone_depth, options.backbone_width, options.anchors,
                 rdpn::train::parameter_count(net) / 1e6, rdpn::train::forward_flops(net) / 1e9);
   }
-  return EXIT_SUCCESS;
+  return rdpn::kExitOk;
 }
 
 // --pose, --icp and the depth fit's settings, the same for eval and infer.
@@ -226,7 +226,11 @@ int main(int argc, char** argv) {
   add_pose_options(infer, infer_pose, infer_fit);
 
   CLI::App* presets = app.add_subcommand("presets", "parameters and FLOPs of the presets");
-  CLI11_PARSE(app, argc, argv);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& error) {
+    return app.exit(error) == 0 ? rdpn::kExitOk : rdpn::kExitBadInput;  // --help is no error
+  }
   try {
     if (fit->parsed()) return run_fit(config_file, sets, resume, stop_after, device, out);
     if (eval->parsed()) {
@@ -237,12 +241,8 @@ int main(int argc, char** argv) {
     if (infer->parsed())
       return run_infer(infer_checkpoint, infer_options, infer_threads, infer_fit, infer_pose);
     if (presets->parsed()) return run_presets();
-  } catch (const rdpn::Error& e) {
-    std::fprintf(stderr, "rdpn-train: %s\n", e.what());
-    return EXIT_FAILURE;
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "rdpn-train: internal error: %s\n", e.what());
-    return EXIT_FAILURE;
+  } catch (...) {
+    return rdpn::report_current_exception("rdpn-train");
   }
-  return EXIT_FAILURE;
+  return rdpn::kExitBadInput;
 }

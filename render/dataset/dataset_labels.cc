@@ -203,25 +203,6 @@ void write_marker(const fs::path& file) {
 
 // --- visibility --------------------------------------------------------------------------------
 
-VisibilityMode parse_visibility_mode(const std::string& text, const std::string& where) {
-  if (text == "auto") return VisibilityMode::kAuto;
-  if (text == "bop19") return VisibilityMode::kBop19;
-  if (text == "partition") return VisibilityMode::kPartition;
-  throw_input_error(where, "", "auto, bop19 or partition", "\"" + text + "\"");
-}
-
-const char* visibility_mode_name(VisibilityMode mode) {
-  switch (mode) {
-    case VisibilityMode::kAuto:
-      return "auto";
-    case VisibilityMode::kBop19:
-      return "bop19";
-    case VisibilityMode::kPartition:
-      return "partition";
-  }
-  return "?";
-}
-
 std::vector<float> read_measured_depth(const fs::path& file, double depth_scale, int width,
                                        int height) {
   std::vector<float> depth;

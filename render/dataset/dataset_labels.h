@@ -53,21 +53,12 @@
 #include "render/io/bop_io.h"
 #include "render/models/object_db.h"
 #include "render/raycast/label_renderer.h"
+#include "render/raycast/visibility_mode.h"
 
 namespace rdpn {
 
 class Progress;
 struct GrayPng;
-
-enum class VisibilityMode {
-  kAuto,       // bop19 with measured depth, partition without (see above)
-  kBop19,      // bop19 wherever the image has a depth PNG, partition where it has none
-  kPartition,  // the instance-id pass, always
-};
-
-/// "auto", "bop19", "partition"; throws rdpn::Error naming `where` for anything else.
-VisibilityMode parse_visibility_mode(const std::string& text, const std::string& where);
-const char* visibility_mode_name(VisibilityMode mode);
 
 struct LabelsDatasetOptions {
   std::filesystem::path dataset_dir;  // DATASET (models/, camera.json, SPLIT/)

@@ -66,27 +66,6 @@ struct Lighting {
   Eigen::Vector3f background{-1.f, -1.f, -1.f};
 };
 
-/// Ranges of random lighting (uniform in [lo, hi] unless said otherwise).
-struct LightingRanges {
-  // Area light: a square facing the scene centre, centred on a point above it (along `up`,
-  // tilted by up to area_tilt_deg), at height [lo, hi] mm, side [lo, hi] mm.
-  double area_height_lo_mm = 700, area_height_hi_mm = 1500;
-  double area_size_lo_mm = 200, area_size_hi_mm = 800;
-  double area_tilt_deg = 45;
-  float area_radiance_lo = 2.f, area_radiance_hi = 12.f;  // grey level; tinted like the colour
-  // Point light: at distance [lo, hi] mm from the centre, in the upper hemisphere around `up`.
-  double point_distance_lo_mm = 500, point_distance_hi_mm = 2000;
-  float point_intensity_lo = 0.05f, point_intensity_hi = 1.5f;
-  float color_saturation_hi = 0.3f;  // light colours: white mixed with a random hue by [0, hi]
-  float environment_lo = 0.01f, environment_hi = 0.15f;
-};
-
-/// One area light, one point light and an environment term drawn from `rng` (a fixed number of
-/// draws) around a scene centre (camera frame, mm) with `up_cam` the scene's up direction (unit,
-/// camera frame, e.g. the floor normal towards the camera side).
-Lighting sample_lighting(Rng& rng, const Eigen::Vector3d& centre_cam_mm,
-                         const Eigen::Vector3d& up_cam, const LightingRanges& ranges = {});
-
 enum class ToneMap : int {
   kClamp = 0,     // clamp to [0, 1]
   kReinhard = 1,  // x / (1 + x) per channel

@@ -93,21 +93,22 @@ SceneLights sample_lights(const LightSpec& spec, const Eigen::Vector3d& centre, 
     area.width_mm = rng.uniform(spec.area_size_mm.min, spec.area_size_mm.max);
     area.height_mm = rng.uniform(spec.area_size_mm.min, spec.area_size_mm.max);
     const double x = rng.uniform(-300, 300), y = rng.uniform(-300, 300);
-    area.centre_mm = Eigen::Vector3d(centre.x() + x, centre.y() + y,
-                                     rng.uniform(spec.area_height_mm.min, spec.area_height_mm.max));
-    area.normal = -Eigen::Vector3d::UnitZ();  // a ceiling panel shining down
+    area.centre_world_mm =
+        Eigen::Vector3d(centre.x() + x, centre.y() + y,
+                        rng.uniform(spec.area_height_mm.min, spec.area_height_mm.max));
+    area.normal_world = -Eigen::Vector3d::UnitZ();  // a ceiling panel shining down
     const double radiance = rng.uniform(spec.area_radiance.min, spec.area_radiance.max);
     area.radiance = light_color(spec.color_jitter, rng) * static_cast<float>(radiance);
     lights.area.push_back(area);
   }
   const int points = rng.uniform_int(spec.point_count.min, spec.point_count.max);
   for (int i = 0; i < points; ++i) {
-    PointLight light;
+    SceneLights::Point light;
     const double radius = rng.uniform(spec.point_radius_mm.min, spec.point_radius_mm.max);
     const double elevation =
         rng.uniform(spec.point_elevation_deg.min, spec.point_elevation_deg.max) * kDeg;
     const double azimuth = rng.uniform(0, 2 * M_PI);
-    light.position_cam_mm =
+    light.position_world_mm =
         centre + radius * Eigen::Vector3d(std::cos(elevation) * std::cos(azimuth),
                                           std::cos(elevation) * std::sin(azimuth),
                                           std::sin(elevation));
@@ -124,13 +125,16 @@ SceneLights sample_lights(const LightSpec& spec, const Eigen::Vector3d& centre, 
 Lighting lighting_in_camera(const SceneLights& lights, const Pose& cam_from_world) {
   Lighting lighting;
   for (const SceneLights::Area& area : lights.area) {
-    lighting.area_lights.push_back(AreaLight::facing(cam_from_world.apply(area.centre_mm),
-                                                     cam_from_world.R * area.normal, area.width_mm,
-                                                     area.height_mm, area.radiance));
+    lighting.area_lights.push_back(AreaLight::facing(cam_from_world.apply(area.centre_world_mm),
+                                                     cam_from_world.R * area.normal_world,
+                                                     area.width_mm, area.height_mm, area.radiance));
   }
-  for (PointLight light : lights.point) {
-    light.position_cam_mm = cam_from_world.apply(light.position_cam_mm);
-    lighting.point_lights.push_back(light);
+  for (const SceneLights::Point& light : lights.point) {
+    PointLight in_camera;
+    in_camera.position_cam_mm = cam_from_world.apply(light.position_world_mm);
+    in_camera.intensity = light.intensity;
+    in_camera.color = light.color;
+    lighting.point_lights.push_back(in_camera);
   }
   lighting.environment = lights.environment;
   return lighting;

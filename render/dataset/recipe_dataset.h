@@ -45,15 +45,21 @@ struct SceneExtra {
   Material material;
 };
 
-/// Lights in the world frame (converted to each camera when rendered).
+/// Lights in the world frame (mm; z up, the floor at z = 0), converted to each camera by
+/// lighting_in_camera() when a view is rendered.
 struct SceneLights {
   struct Area {
-    Eigen::Vector3d centre_mm, normal;
+    Eigen::Vector3d centre_world_mm, normal_world;  // normal: the emitting side, unit
     double width_mm = 0, height_mm = 0;
     Eigen::Vector3f radiance;
   };
+  struct Point {
+    Eigen::Vector3d position_world_mm;
+    float intensity = 1;
+    Eigen::Vector3f color = Eigen::Vector3f::Ones();
+  };
   std::vector<Area> area;
-  std::vector<PointLight> point;  // position_cam_mm holds the world position here
+  std::vector<Point> point;
   Eigen::Vector3f environment{0.05f, 0.05f, 0.05f};
 };
 

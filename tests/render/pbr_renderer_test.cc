@@ -473,33 +473,6 @@ TEST(PbrRenderer, AdaptiveSamplingIsDeterministicAndCloseToFullSampling) {
   EXPECT_GT(cv::norm(one, reference, cv::NORM_L1), 0.0) << "some pixels stopped early";
 }
 
-TEST(PbrRenderer, SampledLightingIsDeterministicAndAboveTheScene) {
-  const Eigen::Vector3d centre(0, 0, 900), up(0, -0.6, -0.8);
-  LightingRanges ranges;
-  for (uint64_t seed = 0; seed < 30; ++seed) {
-    Rng a(seed, 2), b(seed, 2);
-    const Lighting lighting = sample_lighting(a, centre, up, ranges);
-    const Lighting same = sample_lighting(b, centre, up, ranges);
-    ASSERT_EQ(lighting.area_lights.size(), 1u);
-    ASSERT_EQ(lighting.point_lights.size(), 1u);
-    EXPECT_EQ(lighting.point_lights[0].position_cam_mm, same.point_lights[0].position_cam_mm);
-    const AreaLight& area = lighting.area_lights[0];
-    const Eigen::Vector3d area_centre =
-        area.corner_cam_mm + 0.5 * area.edge_u_mm + 0.5 * area.edge_v_mm;
-    const double height = (area_centre - centre).dot(up);
-    EXPECT_GT(height, 0.0);
-    EXPECT_LE((area_centre - centre).norm(), ranges.area_height_hi_mm + 1e-6);
-    // It faces the centre: the emitting side (edge_u x edge_v) points towards it.
-    EXPECT_GT(area.edge_u_mm.cross(area.edge_v_mm).dot(centre - area_centre), 0.0);
-    const PointLight& point = lighting.point_lights[0];
-    EXPECT_GT((point.position_cam_mm - centre).dot(up), 0.0);
-    EXPECT_GE(point.intensity, ranges.point_intensity_lo);
-    EXPECT_LE(point.intensity, ranges.point_intensity_hi);
-    EXPECT_FLOAT_EQ(point.color.maxCoeff(), 1.f);
-    EXPECT_GE(lighting.environment.maxCoeff(), ranges.environment_lo * 0.999f);
-  }
-}
-
 TEST(PbrRenderer, ToneMapEncodesSrgb) {
   cv::Mat linear(1, 4, CV_32FC3);
   linear.at<cv::Vec3f>(0, 0) = {0.f, 0.f, 0.f};

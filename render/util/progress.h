@@ -1,6 +1,8 @@
 #pragma once
-// A progress bar with rate and ETA on a terminal (stderr), plain log lines otherwise (one per
-// 10 % and at the end). Thread-safe: advance() may be called from worker threads.
+// The project's one progress bar: rate and ETA on a terminal (stderr), plain log lines otherwise
+// (one per 10 % and at the end), with an optional status text (a loss, a throughput). Used by
+// rdpn-render's jobs and rdpn-train's fit and eval. Thread-safe: advance() may be called from
+// worker threads.
 #include <unistd.h>
 #include <chrono>
 #include <cstdio>
@@ -11,10 +13,13 @@ namespace rdpn {
 
 class Progress {
  public:
-  Progress(std::string label, long total, std::string unit = "items")
+  /// `already_done` of `total` were done before (a resumed run): the rate and ETA count from there.
+  Progress(std::string label, long total, std::string unit = "items", long already_done = 0)
       : label_(std::move(label)),
         unit_(std::move(unit)),
         total_(total),
+        done_(already_done),
+        first_(already_done),
         terminal_(::isatty(::fileno(stderr)) != 0),
         start_(Clock::now()) {}
   ~Progress() { finish(); }
@@ -25,6 +30,12 @@ class Progress {
     std::lock_guard<std::mutex> lock(mutex_);
     done_ += count;
     print(false);
+  }
+
+  /// Text shown after the rate from the next line on (e.g. "loss 0.4210").
+  void set_status(std::string status) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    status_ = std::move(status);
   }
 
   void finish() {
@@ -39,7 +50,7 @@ class Progress {
 
   void print(bool final_line) {
     const double seconds = std::chrono::duration<double>(Clock::now() - start_).count();
-    const double rate = seconds > 0 ? done_ / seconds : 0.0;
+    const double rate = seconds > 0 ? (done_ - first_) / seconds : 0.0;
     const double eta = rate > 0 ? (total_ - done_) / rate : 0.0;
     const int percent = total_ > 0 ? static_cast<int>(100 * done_ / total_) : 100;
     if (terminal_) {
@@ -47,19 +58,22 @@ class Progress {
       const int filled = total_ > 0 ? static_cast<int>(width * done_ / total_) : width;
       std::string bar(filled, '#');
       bar.resize(width, '.');
-      std::fprintf(stderr, "\r%s [%s] %ld/%ld %s, %.2f/s, ETA %.0f s   %s", label_.c_str(),
-                   bar.c_str(), done_, total_, unit_.c_str(), rate, eta, final_line ? "\n" : "");
+      std::fprintf(stderr, "\r%s [%s] %ld/%ld %s, %.2f/s%s, ETA %.0f s   %s", label_.c_str(),
+                   bar.c_str(), done_, total_, unit_.c_str(), rate, status_text().c_str(), eta,
+                   final_line ? "\n" : "");
       std::fflush(stderr);
     } else if (final_line || percent / 10 > last_decile_) {
       last_decile_ = percent / 10;
-      std::fprintf(stderr, "%s: %ld/%ld %s (%d %%), %.2f/s, %.1f s elapsed, ETA %.0f s\n",
-                   label_.c_str(), done_, total_, unit_.c_str(), percent, rate, seconds, eta);
+      std::fprintf(stderr, "%s: %ld/%ld %s (%d %%), %.2f/s%s, %.1f s elapsed, ETA %.0f s\n",
+                   label_.c_str(), done_, total_, unit_.c_str(), percent, rate,
+                   status_text().c_str(), seconds, eta);
     }
   }
+  std::string status_text() const { return status_.empty() ? "" : ", " + status_; }
 
-  std::string label_, unit_;
+  std::string label_, unit_, status_;
   long total_;
-  long done_ = 0;
+  long done_ = 0, first_ = 0;
   bool terminal_;
   bool finished_ = false;
   int last_decile_ = -1;

@@ -129,6 +129,26 @@ TEST(Eval, ATranslationOffsetGivesThatAddAndItsRecalls) {
   }
 }
 
+TEST(Eval, MissesWithOnlyAWrongTranslationAreTheTranslationsFault) {
+  const fs::path data = test::tiny_dataset();
+  OracleEstimator oracle(data / "train_synt", Eigen::Vector3d(0, 0, 500));  // far beyond 0.1 d
+  const EvalResult result = evaluate(oracle, options_for(data));
+  const auto rows = summarise(result);
+  const MetricsRow& all = row(rows, "all");
+  EXPECT_EQ(all.misses_010, all.targets);
+  EXPECT_DOUBLE_EQ(all.miss_translation, 1.0);  // the true rotation does not save them
+  EXPECT_DOUBLE_EQ(all.miss_rotation, 0.0);     // the true translation does
+  EXPECT_DOUBLE_EQ(all.miss_both, 0.0);
+  for (const TargetEval& t : result.targets) {
+    EXPECT_NEAR(t.add_or_adds_true_t, 0, 1e-6);
+    EXPECT_NEAR(t.add_or_adds_true_r, t.add_or_adds, 1e-6);
+  }
+  EXPECT_NE(misses_markdown(rows).find("| all | " + std::to_string(all.targets) +
+                                       " | 0.0 | 100.0 | 0.0 |"),
+            std::string::npos)
+      << misses_markdown(rows);
+}
+
 TEST(Eval, MissingEstimatesCountAsFailures) {
   const fs::path data = test::tiny_dataset();
   const fs::path dir = test::fresh_dir();

@@ -90,6 +90,37 @@ TEST(HeadPhase, CorruptedMapsStayInRangeAndDeterministic) {
             0);
 }
 
+// head.freeze: the end-to-end steps train everything but the head, which stays as the head
+// phase left it; a resume across the phase boundary keeps that.
+TEST(HeadPhase, FrozenHeadStaysAsTheHeadPhaseLeftIt) {
+  TrainConfig c = test::tiny_config(test::fresh_dir());
+  c.head.steps = 3;
+  c.head.batch_size = 4;
+  c.head.freeze = true;
+  c.run.steps = 3;
+  c.run.checkpoint_every = 100;
+  FitOptions o;
+  o.progress = false;
+  o.stop_after = 3;
+  fit(c, o);  // the head phase, then a checkpoint
+  RdpnNet after_head(c.model), after_all(c.model);
+  const fs::path checkpoint = fs::path(c.run.out) / "checkpoint.pt";
+  ASSERT_EQ(load_checkpoint(checkpoint, after_head, nullptr).step, 3);
+  o.resume = true;
+  o.stop_after = -1;
+  fit(c, o);
+  ASSERT_EQ(load_checkpoint(checkpoint, after_all, nullptr).step, 6);
+  const auto head_a = after_head->pose_head_parameters(),
+             head_b = after_all->pose_head_parameters();
+  ASSERT_EQ(head_a.size(), head_b.size());
+  for (size_t i = 0; i < head_a.size(); ++i) EXPECT_TRUE(torch::equal(head_a[i], head_b[i])) << i;
+  // The rest of the network did train.
+  const auto all_a = after_head->parameters(), all_b = after_all->parameters();
+  bool changed = false;
+  for (size_t i = 0; i < all_a.size(); ++i) changed = changed || !torch::equal(all_a[i], all_b[i]);
+  EXPECT_TRUE(changed);
+}
+
 // The head alone, trained for a short budget on exact maps of random rotations, reads the
 // rotation off exact maps of rotations it has not seen.
 TEST(HeadPhase, RotationOfUnseenPosesFromExactMapsBelow10Degrees) {

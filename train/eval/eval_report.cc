@@ -83,6 +83,20 @@ MetricsRow row_of(const std::string& name, int obj_id, const std::vector<const T
       std::isnan(r.ar_vsd) ? (r.ar_mssd + r.ar_mspd) / 2 : (r.ar_vsd + r.ar_mssd + r.ar_mspd) / 3;
   r.median_re_deg = median(re);
   r.median_te_mm = median(te);
+  std::vector<const TargetEval*> misses;
+  for (const TargetEval* t : ts)
+    if (t->add_or_adds >= 0.1 * result.objects.at(t->obj_id).diameter_mm) misses.push_back(t);
+  r.misses_010 = static_cast<int>(misses.size());
+  const auto misses_with = [&](const TargetEval& t, double error) {
+    return error >= 0.1 * result.objects.at(t.obj_id).diameter_mm;
+  };
+  r.miss_rotation =
+      share(misses, [&](const TargetEval& t) { return misses_with(t, t.add_or_adds_true_t); });
+  r.miss_translation =
+      share(misses, [&](const TargetEval& t) { return misses_with(t, t.add_or_adds_true_r); });
+  r.miss_both = share(misses, [&](const TargetEval& t) {
+    return misses_with(t, t.add_or_adds_true_t) && misses_with(t, t.add_or_adds_true_r);
+  });
   return r;
 }
 
@@ -123,7 +137,11 @@ nlohmann::json row_json(const MetricsRow& r) {
           {"ar_mspd", json_number(r.ar_mspd)},
           {"ar", json_number(r.ar)},
           {"median_re_deg", json_number(r.median_re_deg)},
-          {"median_te_mm", json_number(r.median_te_mm)}};
+          {"median_te_mm", json_number(r.median_te_mm)},
+          {"misses_0.1d", r.misses_010},
+          {"miss_rotation_at_fault", json_number(r.miss_rotation)},
+          {"miss_translation_at_fault", json_number(r.miss_translation)},
+          {"miss_both_at_fault", json_number(r.miss_both)}};
 }
 
 // bop_toolkit parses METHOD_DATASET-SPLIT[-SPLITTYPE].csv: the method and the dataset lose '_'
@@ -199,12 +217,16 @@ std::vector<MetricsRow> summarise(const EvalResult& result) {
     const MetricsRow& o = rows[r];
     mean.targets += o.targets;
     mean.estimated += o.estimated;
+    mean.misses_010 += o.misses_010;
     const double values[] = {o.add_002,         o.add_005,     o.add_010, o.auc_adds,
                              o.auc_add_or_adds, o.deg2cm2,     o.deg5cm5, o.deg10cm10,
                              o.ar_vsd,          o.ar_mssd,     o.ar_mspd, o.ar,
                              o.median_re_deg,   o.median_te_mm};
     for (size_t f = 0; f < std::size(values); ++f) *fields[f] += values[f] / objects;
   }
+  // Shares of the misses are not averaged over objects (an object without misses has none):
+  // the pooled "all" row has them.
+  mean.miss_rotation = mean.miss_translation = mean.miss_both = kNaN;
   rows.push_back(mean);
   rows.push_back(row_of("all", 0, all, result));
   return rows;
@@ -226,6 +248,19 @@ std::string metrics_markdown(const std::vector<MetricsRow>& rows) {
   return s.str();
 }
 
+std::string misses_markdown(const std::vector<MetricsRow>& rows) {
+  std::ostringstream s;
+  s << "Targets that miss ADD(-S) 0.1d: still missing with the true translation (rotation at "
+       "fault), with the true rotation (translation at fault), either way (both), % of the "
+       "misses.\n\n";
+  s << "| obj | misses 0.1d | rotation at fault | translation at fault | both |\n";
+  s << "|---|---|---|---|---|\n";
+  for (const MetricsRow& r : rows)
+    s << "| " << r.name << " | " << r.misses_010 << " | " << percent(r.miss_rotation) << " | "
+      << percent(r.miss_translation) << " | " << percent(r.miss_both) << " |\n";
+  return s.str();
+}
+
 void write_eval_report(const fs::path& out, const EvalResult& result) {
   ensure_writable_directory(out);
   const std::vector<MetricsRow> rows = summarise(result);
@@ -244,7 +279,7 @@ void write_eval_report(const fs::path& out, const EvalResult& result) {
        << result.images << " images, " << result.targets.size() << " targets, "
        << result.estimated_objects << " estimates; " << number(per_object_ms, "%.1f")
        << " ms per object, " << number(per_image_ms, "%.1f") << " ms per image (estimator only)\n";
-  const std::string table = metrics_markdown(rows);
+  const std::string table = metrics_markdown(rows) + "\n" + misses_markdown(rows);
   write_file_atomic(out / "metrics.md", head.str() + "\n" + table);
 
   nlohmann::json json;

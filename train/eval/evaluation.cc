@@ -1,12 +1,12 @@
 #include "train/eval/evaluation.h"
 
-#include <unistd.h>
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <limits>
 #include <memory>
+#include <optional>
 #include <set>
 #include <tuple>
 
@@ -14,6 +14,7 @@
 #include "render/models/object_db.h"
 #include "render/raycast/label_renderer.h"
 #include "render/util/error.h"
+#include "render/util/progress.h"
 #include "train/data/rgbd_io.h"
 #include "train/metrics/pose_error.h"
 #include "train/metrics/symmetry.h"
@@ -62,6 +63,11 @@ void fill_errors(TargetEval& t, const Pose& est, const ObjectMetricsData& m, con
   t.add = m.points->add(est, t.gt);
   t.adds = m.points->adds(est, t.gt);
   t.add_or_adds = m.facts.symmetric ? t.adds : t.add;
+  const auto add_or_adds = [&](const Pose& pose) {
+    return m.facts.symmetric ? m.points->adds(pose, t.gt) : m.points->add(pose, t.gt);
+  };
+  t.add_or_adds_true_t = add_or_adds(Pose{est.R, t.gt.t_mm});
+  t.add_or_adds_true_r = add_or_adds(Pose{t.gt.R, est.t_mm});
   t.re_deg = metrics::rotation_error_deg(est.R, t.gt.R);
   t.te_mm = metrics::translation_error_mm(est.t_mm, t.gt.t_mm);
   t.mssd = m.points->mssd(est, t.gt, m.symmetries);
@@ -71,29 +77,9 @@ void fill_errors(TargetEval& t, const Pose& est, const ObjectMetricsData& m, con
 void fill_missing(TargetEval& t, size_t taus) {
   t.found = false;
   t.add = t.adds = t.add_or_adds = t.re_deg = t.te_mm = t.mssd = t.mspd = kInf;
+  t.add_or_adds_true_t = t.add_or_adds_true_r = kInf;
   t.vsd.assign(taus, 1.0);  // BOP: a missing estimate has VSD error 1 at every tau
 }
-
-class Progress {
- public:
-  Progress(bool enabled, int total) : enabled_(enabled), total_(total) {
-    terminal_ = ::isatty(::fileno(stderr)) != 0;
-  }
-  void update(int done) {
-    if (!enabled_ || (!terminal_ && done % 50 != 0 && done != total_)) return;
-    const int width = 24, filled = width * done / std::max(total_, 1);
-    std::string bar(filled, '#');
-    bar.resize(width, '.');
-    std::fprintf(stderr, "%seval [%s] %d/%d images%s", terminal_ ? "\r" : "", bar.c_str(), done,
-                 total_, terminal_ ? "   " : "\n");
-    if (terminal_ && done == total_) std::fprintf(stderr, "\n");
-    std::fflush(stderr);
-  }
-
- private:
-  bool enabled_, terminal_ = false;
-  int total_;
-};
 
 }  // namespace
 
@@ -169,7 +155,8 @@ EvalResult evaluate(PoseEstimator& estimator, const EvalOptions& options) {
   for (int i = 0; i < options.overlay_images && !images.empty(); ++i)
     overlay_at.insert(i * images.size() / std::min<size_t>(options.overlay_images, images.size()));
 
-  Progress progress(options.progress, static_cast<int>(images.size()));
+  std::optional<Progress> progress;
+  if (options.progress) progress.emplace("eval", static_cast<long>(images.size()), "images");
   for (size_t image_index = 0; image_index < images.size(); ++image_index) {
     const ImageRef& ref = images[image_index];
     const RgbdImage image = read_bop_rgbd(ref.paths, ref.im_id, *ref.camera);
@@ -274,7 +261,7 @@ EvalResult evaluate(PoseEstimator& estimator, const EvalOptions& options) {
                                         std::to_string(ref.im_id));
     }
     for (TargetEval& t : targets) result.targets.push_back(std::move(t));
-    progress.update(static_cast<int>(image_index + 1));
+    if (progress) progress->advance();
   }
   return result;
 }

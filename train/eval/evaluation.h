@@ -42,6 +42,9 @@ struct TargetEval {
   Pose gt, est;
   double score = 0;
   double add = 0, adds = 0, add_or_adds = 0;  // mm
+  // ADD(-S) (mm) of the estimate with the true translation put in (what its rotation alone
+  // costs) and with the true rotation put in (what its translation alone costs).
+  double add_or_adds_true_t = 0, add_or_adds_true_r = 0;
   double re_deg = 0, te_mm = 0;
   double mssd = 0;          // mm
   double mspd = 0;          // px

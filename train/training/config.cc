@@ -253,6 +253,7 @@ TrainConfig parse_config(const std::string& yaml_text, const std::string& where,
   head.get("lr", h.lr);
   head.get("warmup_steps", h.warmup_steps);
   get_choice(head, "poses", "random", "dataset", h.random_rotations, where);
+  head.get("freeze", h.freeze);
   head.get("corrupt", h.maps.enabled);
   head.get("coord_noise", h.maps.coord_noise);
   head.get("region_flip", h.maps.region_flip);
@@ -393,6 +394,7 @@ std::string config_to_yaml(const TrainConfig& c) {
   e << YAML::Key << "lr" << YAML::Value << h.lr;
   e << YAML::Key << "warmup_steps" << YAML::Value << h.warmup_steps;
   e << YAML::Key << "poses" << YAML::Value << (h.random_rotations ? "random" : "dataset");
+  e << YAML::Key << "freeze" << YAML::Value << h.freeze;
   e << YAML::Key << "corrupt" << YAML::Value << h.maps.enabled;
   e << YAML::Key << "coord_noise" << YAML::Value << h.maps.coord_noise;
   e << YAML::Key << "region_flip" << YAML::Value << h.maps.region_flip;

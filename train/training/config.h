@@ -51,6 +51,7 @@ struct HeadPhaseConfig {
   double lr = 1e-3;     // the optim section's optimiser on the head's parameters alone
   int64_t warmup_steps = 50;
   bool random_rotations = true;  // poses: random (Dataset::random_pose_sample) or dataset
+  bool freeze = false;           // the end-to-end steps leave the head as this phase left it
   HeadMapOptions maps;
 };
 

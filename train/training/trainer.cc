@@ -1,17 +1,17 @@
 #include "train/training/trainer.h"
 
-#include <unistd.h>
-
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <memory>
+#include <optional>
 #include <sstream>
 
 #include "render/util/atomic_file.h"
 #include "render/util/error.h"
+#include "render/util/progress.h"
 #include "train/model/net.h"
 #include "train/model/torch_threads.h"
 #include "train/training/checkpoint.h"
@@ -98,44 +98,6 @@ void write_log_and_plot(const fs::path& dir, const std::vector<LogRow>& rows) {
   write_loss_plot(dir / "losses.png", steps, series);
 }
 
-std::string format_duration(double seconds) {
-  char text[32];
-  const long s = static_cast<long>(seconds);
-  if (s >= 3600)
-    std::snprintf(text, sizeof(text), "%ldh%02ldm", s / 3600, (s / 60) % 60);
-  else
-    std::snprintf(text, sizeof(text), "%ldm%02lds", s / 60, s % 60);
-  return text;
-}
-
-class ProgressBar {
- public:
-  ProgressBar(bool enabled, int64_t total) : enabled_(enabled), total_(total) {
-    terminal_ = ::isatty(::fileno(stderr)) != 0;
-  }
-  void update(const char* phase, int64_t step, double loss, double samples_per_second,
-              double eta_seconds, bool force) {
-    if (!enabled_) return;
-    if (!terminal_ && !force) return;
-    const int width = 24;
-    const int filled = static_cast<int>(width * step / std::max<int64_t>(total_, 1));
-    std::string bar(filled, '#');
-    bar.resize(width, '.');
-    std::fprintf(stderr, "%s%s [%s] %lld/%lld loss %.4f | %.2f samples/s | ETA %s%s",
-                 terminal_ ? "\r" : "", phase, bar.c_str(), static_cast<long long>(step),
-                 static_cast<long long>(total_), loss, samples_per_second,
-                 format_duration(eta_seconds).c_str(), terminal_ ? "   " : "\n");
-    std::fflush(stderr);
-  }
-  void finish() {
-    if (enabled_ && terminal_) std::fprintf(stderr, "\n");
-  }
-
- private:
-  bool enabled_, terminal_ = false;
-  int64_t total_;
-};
-
 // The stored configuration must describe the same training apart from how the run is executed.
 void check_resumable(const TrainConfig& current, const CheckpointInfo& info,
                      const ObjectTable& objects, const fs::path& file) {
@@ -193,6 +155,22 @@ std::vector<Phase> phases_of(const TrainConfig& config) {
   return phases;
 }
 
+// What a phase updates: the head alone; everything; or, with head.freeze, everything but the head
+// (the pose losses still reach the decoder through it).
+std::vector<torch::Tensor> phase_parameters(RdpnNet& net, const Phase& phase, bool freeze_head) {
+  if (phase.head) return net->pose_head_parameters();
+  std::vector<torch::Tensor> all = net->parameters();
+  if (!freeze_head) return all;
+  const std::vector<torch::Tensor> head = net->pose_head_parameters();
+  std::vector<torch::Tensor> rest;
+  for (const torch::Tensor& p : all) {
+    const bool in_head =
+        std::any_of(head.begin(), head.end(), [&](const torch::Tensor& h) { return h.is_same(p); });
+    if (!in_head) rest.push_back(p);
+  }
+  return rest;
+}
+
 torch::Device training_device(const RunConfig& run) {
   if (run.device != "cuda") return torch::Device(torch::kCPU);
 #ifndef RDPN_TRAIN_CUDA
@@ -228,8 +206,7 @@ FitResult fit(const TrainConfig& config, const FitOptions& options) {
   const auto make_optimizer = [&](const Phase& phase) {
     OptimizerOptions o = config.optim;
     o.lr = phase.lr;
-    return std::make_unique<Optimizer>(phase.head ? net->pose_head_parameters() : net->parameters(),
-                                       o);
+    return std::make_unique<Optimizer>(phase_parameters(net, phase, config.head.freeze), o);
   };
 
   int64_t step = 0;  // updates done, both phases
@@ -269,7 +246,6 @@ FitResult fit(const TrainConfig& config, const FitOptions& options) {
   result.checkpoint = checkpoint_file;
   const int64_t last =
       options.stop_after >= 0 ? std::min(total_steps, step + options.stop_after) : total_steps;
-  ProgressBar bar(options.progress, total_steps);
   const auto start = Clock::now();
   double samples = 0, waited = 0;
   for (const Phase& phase : phases) {
@@ -291,6 +267,8 @@ FitResult fit(const TrainConfig& config, const FitOptions& options) {
     double interval_wait = 0;
     int64_t interval_steps = 0;
     const int64_t phase_last = std::min(phase.last, last);
+    std::optional<Progress> bar;
+    if (options.progress) bar.emplace(phase.name, phase.last, "steps", step);
     while (step < phase_last) {
       const double wait_before = loader.wait_seconds();
       const Batch batch = loader.next().to(device);
@@ -314,7 +292,7 @@ FitResult fit(const TrainConfig& config, const FitOptions& options) {
       if (!std::isfinite(total)) {
         std::ostringstream what;
         for (const auto& [name, value] : terms.values()) what << name << " " << value << " ";
-        bar.finish();
+        if (bar) bar->finish();
         write_log_and_plot(dir, log);
         throw Error(input_error(dir.string(), "step " + std::to_string(step + 1), "a finite loss",
                                 what.str()) +
@@ -328,6 +306,7 @@ FitResult fit(const TrainConfig& config, const FitOptions& options) {
       optimizer->step(lr);
       ++step;
       ++interval_steps;
+      if (bar) bar->advance();
       samples += phase.batch_size;
       result.total_losses.push_back(total);
 
@@ -341,10 +320,12 @@ FitResult fit(const TrainConfig& config, const FitOptions& options) {
         row.samples_per_second = interval_steps * phase.batch_size / std::max(seconds, 1e-9);
         row.data_wait_share = interval_wait / std::max(seconds, 1e-9);
         log.push_back(row);
-        const double elapsed = std::chrono::duration<double>(Clock::now() - start).count();
-        const double per_step = elapsed / (step - result.first_step + 1);
-        bar.update(phase.name, step, total, row.samples_per_second, per_step * (total_steps - step),
-                   step % (run.log_every * 10) == 0 || step == phase_last);
+        if (bar) {
+          char status[64];
+          std::snprintf(status, sizeof(status), "loss %.4f, %.2f samples/s", total,
+                        row.samples_per_second);
+          bar->set_status(status);
+        }
         interval_start = Clock::now();
         interval_wait = 0;
         interval_steps = 0;
@@ -354,7 +335,6 @@ FitResult fit(const TrainConfig& config, const FitOptions& options) {
     }
     waited += loader.wait_seconds();
   }
-  bar.finish();
   const double seconds = std::chrono::duration<double>(Clock::now() - start).count();
   result.last_step = step;
   result.samples_per_second = samples / std::max(seconds, 1e-9);

@@ -83,13 +83,13 @@ MetricsRow row_of(const std::string& name, int obj_id, const std::vector<const T
       std::isnan(r.ar_vsd) ? (r.ar_mssd + r.ar_mspd) / 2 : (r.ar_vsd + r.ar_mssd + r.ar_mspd) / 3;
   r.median_re_deg = median(re);
   r.median_te_mm = median(te);
-  std::vector<const TargetEval*> misses;
-  for (const TargetEval* t : ts)
-    if (t->add_or_adds >= 0.1 * result.objects.at(t->obj_id).diameter_mm) misses.push_back(t);
-  r.misses_010 = static_cast<int>(misses.size());
   const auto misses_with = [&](const TargetEval& t, double error) {
     return error >= 0.1 * result.objects.at(t.obj_id).diameter_mm;
   };
+  std::vector<const TargetEval*> misses;
+  for (const TargetEval* t : ts)
+    if (misses_with(*t, t->add_or_adds)) misses.push_back(t);
+  r.misses_010 = static_cast<int>(misses.size());
   r.miss_rotation =
       share(misses, [&](const TargetEval& t) { return misses_with(t, t.add_or_adds_true_t); });
   r.miss_translation =

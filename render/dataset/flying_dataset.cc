@@ -12,6 +12,7 @@
 #include "render/util/error.h"
 #include "render/util/progress.h"
 #include "render/util/random.h"
+#include "render/util/seeds.h"
 
 namespace rdpn {
 namespace fs = std::filesystem;
@@ -32,7 +33,7 @@ void render_scene(const LabelRenderer& renderer, const FlyingDatasetOptions& opt
     frame.camera.cam_from_world = scene.cam_from_world[view];
     frame.gt = scene.ground_truth(view);
     frame.rendered = renderer.render(options.camera, frame.gt);
-    const uint64_t background_seed = mix64(options.seed ^ mix64(scene_id * 1000003ull + view));
+    const uint64_t background_seed = seeds::view(options.seed, scene_id, view);
     frame.rgb =
         shade_simple(renderer, options.camera, frame.gt, frame.rendered.hits, background_seed);
     writer.add_frame(frame);

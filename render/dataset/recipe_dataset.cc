@@ -12,29 +12,12 @@
 #include "render/util/error.h"
 #include "render/util/progress.h"
 #include "render/util/random.h"
+#include "render/util/seeds.h"
 
 namespace rdpn {
 namespace fs = std::filesystem;
 
 namespace {
-
-// Independent generator streams of a scene: one per kind of choice, so that e.g. a change of
-// the light ranges does not move the objects.
-enum Stream : uint64_t {
-  kContent = 1,
-  kPlacement = 2,
-  kMaterials = 3,
-  kLights = 4,
-  kCameras = 5,
-};
-
-Rng scene_rng(uint64_t seed, Stream stream, int scene_id) {
-  return Rng(mix64(seed ^ mix64(0x5CE4E000ull + stream)), static_cast<uint64_t>(scene_id));
-}
-
-uint64_t frame_seed(uint64_t seed, int scene_id, int view) {
-  return mix64(seed ^ mix64(static_cast<uint64_t>(scene_id) * 1000003ull + view));
-}
 
 TriangleMesh unit_quad() {
   TriangleMesh mesh;
@@ -274,7 +257,7 @@ RecipeScene RecipeRenderer::sample_scene(int scene_id) const {
   scene.scene_id = scene_id;
 
   // What is in the scene.
-  Rng content = scene_rng(r.seed, kContent, scene_id);
+  Rng content = seeds::scene(r.seed, seeds::SceneStream::kContent, scene_id);
   const std::vector<int> targets = draw_ids(target_pool_, r.targets.per_scene, content);
   std::vector<int> distractors;
   if (!distractor_pool_.empty()) {
@@ -317,12 +300,12 @@ RecipeScene RecipeRenderer::sample_scene(int scene_id) const {
     hulls.push_back(&shape_hulls[i]);
     collisions.push_back(&shape_collisions[i]);
   }
-  Rng placement_rng = scene_rng(r.seed, kPlacement, scene_id);
+  Rng placement_rng = seeds::scene(r.seed, seeds::SceneStream::kPlacement, scene_id);
   scene.placement = place_bodies(hulls, r.placement, placement_rng, collisions);
   const ScenePlacement& placed = scene.placement;
 
   // Materials: a fixed number of draws per body and surface, whether it was kept or not.
-  Rng material_rng = scene_rng(r.seed, kMaterials, scene_id);
+  Rng material_rng = seeds::scene(r.seed, seeds::SceneStream::kMaterials, scene_id);
   const MaterialRanges& ranges = r.materials.ranges;
   for (const StaticSurface& surface : placed.surfaces) {
     SceneExtra extra;
@@ -360,7 +343,7 @@ RecipeScene RecipeRenderer::sample_scene(int scene_id) const {
     scene.extras.push_back(extra);
   }
 
-  Rng light_rng = scene_rng(r.seed, kLights, scene_id);
+  Rng light_rng = seeds::scene(r.seed, seeds::SceneStream::kLights, scene_id);
   scene.lights = sample_lights(r.lights, placed.shell_centre, light_rng);
 
   // Cameras: around the shell centre, looking near the kept targets, clear of every surface.
@@ -388,7 +371,7 @@ RecipeScene RecipeRenderer::sample_scene(int scene_id) const {
     probe.cam_from_world = {cam_from_world};
     return nearest_in_view(*labels_, K, probe.ground_truth(0), probe.extra_instances(0));
   };
-  Rng camera_rng = scene_rng(r.seed, kCameras, scene_id);
+  Rng camera_rng = seeds::scene(r.seed, seeds::SceneStream::kCameras, scene_id);
   scene.cam_from_world = sample_cameras(r.camera, r.views, cameras, camera_rng);
   return scene;
 }
@@ -411,7 +394,7 @@ FrameRecord RecipeRenderer::render_view(const RecipeScene& scene, int view) cons
   const std::vector<ExtraInstance> extras = scene.extra_instances(view);
   frame.rendered = labels_->render(K, frame.gt, LabelPassOptions{}, extras);
 
-  const uint64_t seed = frame_seed(r.seed, scene.scene_id, view);
+  const uint64_t seed = seeds::view(r.seed, scene.scene_id, view);
   cv::Mat rgb;
   if (r.render.pbr) {
     std::vector<Material> materials = scene.materials;
@@ -426,10 +409,10 @@ FrameRecord RecipeRenderer::render_view(const RecipeScene& scene, int view) cons
   // Sensor: depth noise from the clean depth and colour (before colour effects), then colour.
   const SensorSpec& s = r.sensor;
   if (s.depth_noise) {
-    frame.depth_mm =
-        apply_depth_noise(frame.rendered.labels.depth_mm, rgb, K, s.depth, mix64(seed ^ 0xDE97ull));
+    frame.depth_mm = apply_depth_noise(frame.rendered.labels.depth_mm, rgb, K, s.depth,
+                                       seeds::of_view(seed, seeds::ViewStream::kDepthNoise));
   }
-  Rng effects_rng(seed, 0xC010ull);
+  Rng effects_rng = seeds::view_effects(seed);
   ColorEffects effects;
   effects.noise_sigma = effects_rng.uniform(s.color_noise_sigma.min, s.color_noise_sigma.max);
   effects.shot_noise = effects_rng.uniform(s.shot_noise.min, s.shot_noise.max);
@@ -437,7 +420,7 @@ FrameRecord RecipeRenderer::render_view(const RecipeScene& scene, int view) cons
   effects.jpeg_quality = effects_rng.uniform_int(s.jpeg_quality.min, s.jpeg_quality.max);
   if (effects.noise_sigma > 0 || effects.shot_noise > 0 || effects.blur_sigma_px > 0 ||
       effects.jpeg_quality > 0) {
-    rgb = apply_color_effects(rgb, effects, mix64(seed ^ 0xC0104ull));
+    rgb = apply_color_effects(rgb, effects, seeds::of_view(seed, seeds::ViewStream::kColorEffects));
   }
   frame.rgb = rgb;
   return frame;

@@ -5,6 +5,7 @@
 
 #include "render/util/error.h"
 #include "render/util/random.h"
+#include "render/util/seeds.h"
 
 namespace rdpn {
 
@@ -62,7 +63,7 @@ SampledScene sample_flying_scene(const ObjectDb& db, const FlyingSceneOptions& o
                                  uint64_t seed, int scene_id) {
   if (options.views < 1)
     throw_input_error("scene options", "views", ">= 1", std::to_string(options.views));
-  Rng rng(seed, static_cast<uint64_t>(scene_id));
+  Rng rng = seeds::flying_scene(seed, scene_id);
   SampledScene scene;
   scene.obj_ids = draw_objects(db, options, rng);
 

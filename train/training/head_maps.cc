@@ -4,6 +4,8 @@
 
 #include <algorithm>
 
+#include "render/util/seeds.h"
+
 namespace rdpn::train {
 namespace F = torch::nn::functional;
 
@@ -80,7 +82,7 @@ HeadMaps make_head_maps(const LossTargets& targets, const NetInput& input,
     }
     return out;
   }
-  at::Generator gen = at::detail::createCPUGenerator(seed * 0x9E3779B97F4A7C15ull + step);
+  at::Generator gen = at::detail::createCPUGenerator(seeds::head_map_corruption(seed, step));
   const auto strength = torch::rand({b, 1, 1, 1}, gen);  // s ~ U(0, 1) per sample
 
   // Mask: morphology and holes, then soft values a decoder would give.

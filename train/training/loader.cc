@@ -3,6 +3,7 @@
 #include <chrono>
 
 #include "render/util/random.h"
+#include "render/util/seeds.h"
 
 namespace rdpn::train {
 
@@ -95,7 +96,7 @@ size_t Loader::position(int64_t sample) const {
     // Fisher-Yates with the epoch's own generator.
     std::vector<uint32_t> order(n);
     for (int64_t i = 0; i < n; ++i) order[i] = static_cast<uint32_t>(i);
-    Rng rng(options_.seed, 0x8000000000000000ull + static_cast<uint64_t>(epoch));
+    Rng rng = seeds::epoch_order(options_.seed, epoch);
     for (int64_t i = n - 1; i > 0; --i)
       std::swap(order[i], order[rng.uniform_int(0, static_cast<int>(i))]);
     if (permutations_.size() > 4) permutations_.erase(permutations_.begin());
@@ -108,7 +109,7 @@ Batch Loader::make(int64_t index) const {
   std::vector<Sample> samples;
   for (int i = 0; i < options_.batch_size; ++i) {
     const int64_t g = index * options_.batch_size + i;
-    Rng rng(options_.seed, static_cast<uint64_t>(g));
+    Rng rng = seeds::training_sample(options_.seed, g);
     if (options_.random_rotations)
       samples.push_back(dataset_.random_pose_sample(position(g), sample_options_, rng));
     else

@@ -12,6 +12,7 @@
 #include "render/util/atomic_file.h"
 #include "render/util/error.h"
 #include "render/util/progress.h"
+#include "render/util/seeds.h"
 #include "train/model/net.h"
 #include "train/model/torch_threads.h"
 #include "train/training/checkpoint.h"
@@ -255,8 +256,7 @@ FitResult fit(const TrainConfig& config, const FitOptions& options) {
     loader_options.batch_size = phase.batch_size;
     loader_options.threads = run.loader_threads;
     loader_options.prefetch = run.prefetch;
-    // The head phase draws its own sample stream (its batches differ in size and kind).
-    loader_options.seed = phase.head ? run.seed + 0x4EAD : run.seed;
+    loader_options.seed = phase.head ? seeds::head_phase_stream(run.seed) : run.seed;
     loader_options.random_rotations = phase.head && config.head.random_rotations;
     // The head phase reads no colour, and makes its own corruption (head_maps.h): no augmentation.
     SampleOptions phase_samples = sample_options;

@@ -5,7 +5,9 @@
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
+#include <atomic>
 #include <limits>
+#include <mutex>
 #include <string>
 
 #include "render/util/error.h"
@@ -13,12 +15,30 @@
 namespace rdpn {
 namespace {
 
-// Embree reports errors through this callback; it throws, so every failing Embree call surfaces
-// as an exception at the call site instead of a silently broken scene.
-void throw_embree_error(void* /*user*/, RTCError code, const char* message) {
+// Embree reports errors through this callback, from inside its C API and possibly on its worker
+// threads: it only records them (nothing may be thrown across Embree's C frames), and the
+// RayCaster throws after the Embree calls return (EmbreeErrors::throw_if_any). Sticky: a device
+// that reported an error keeps failing every later check.
+struct EmbreeErrors {
+  std::atomic<bool> failed{false};
+  std::mutex mutex;
+  std::string first;  // the first error's text
+
+  void throw_if_any(const char* during) {
+    if (!failed.load(std::memory_order_acquire)) return;
+    std::lock_guard<std::mutex> lock(mutex);
+    throw InternalError(std::string("Embree error while ") + during + ": " + first);
+  }
+};
+
+void record_embree_error(void* user, RTCError code, const char* message) {
   if (code == RTC_ERROR_NONE) return;
-  throw InternalError(std::string("Embree error ") + std::to_string(static_cast<int>(code)) + ": " +
-                      (message ? message : "(no message)"));
+  auto* errors = static_cast<EmbreeErrors*>(user);
+  std::lock_guard<std::mutex> lock(errors->mutex);
+  if (errors->failed.load(std::memory_order_relaxed)) return;
+  errors->first =
+      std::to_string(static_cast<int>(code)) + ": " + (message ? message : "(no message)");
+  errors->failed.store(true, std::memory_order_release);
 }
 
 constexpr unsigned kInvalidId = RTC_INVALID_GEOMETRY_ID;
@@ -39,11 +59,12 @@ void instance_to_embree(const MeshInstance& instance, float out[12]) {
 struct RayCaster::Impl {
   RTCDevice device = nullptr;
   std::vector<RTCScene> meshes;
+  EmbreeErrors errors;  // the device's error callback writes here (Impl never moves)
 
   Impl() {
     device = rtcNewDevice(nullptr);
     if (!device) throw InternalError("Embree: rtcNewDevice failed");
-    rtcSetDeviceErrorFunction(device, throw_embree_error, nullptr);
+    rtcSetDeviceErrorFunction(device, record_embree_error, &errors);
   }
   ~Impl() {
     for (RTCScene scene : meshes) rtcReleaseScene(scene);
@@ -84,7 +105,8 @@ int RayCaster::add_mesh(const TriangleMesh& mesh) {
   rtcAttachGeometry(scene, geometry);
   rtcReleaseGeometry(geometry);
   rtcCommitScene(scene);
-  impl_->meshes.push_back(scene);
+  impl_->meshes.push_back(scene);  // released with the device even if the check below throws
+  impl_->errors.throw_if_any("building a mesh's BVH");
   return static_cast<int>(impl_->meshes.size()) - 1;
 }
 
@@ -290,6 +312,7 @@ FrameScene::FrameScene(const RayCaster& caster, const std::vector<MeshInstance>&
                        int only)
     : impl_(std::make_unique<Impl>()) {
   impl_->scene = build_top_scene(caster.impl_->device, caster.impl_->meshes, instances, only);
+  caster.impl_->errors.throw_if_any("building a frame's scene");
 }
 
 FrameScene::~FrameScene() = default;

@@ -12,8 +12,8 @@ endif()
 
 # util: errors, randomness and seeds, progress, atomic files, JSON and YAML reading.
 rdpn_layer(render/util rdpn_render_util
-  SOURCES util/atomic_file.cc util/error.cc util/json_io.cc
-  LINK Eigen3::Eigen nlohmann_json::nlohmann_json)
+  SOURCES util/atomic_file.cc util/error.cc util/json_io.cc util/yaml_reader.cc
+  LINK Eigen3::Eigen nlohmann_json::nlohmann_json yaml-cpp)
 
 # io/codec: byte-level encoders and decoders (deflate of runs, grayscale PNG).
 rdpn_layer(render/io/codec rdpn_render_codec
@@ -24,7 +24,7 @@ target_include_directories(rdpn_render_codec SYSTEM PRIVATE ${LIBDEFLATE_INCLUDE
 
 # geometry: cameras, poses, meshes, anchors (mm, OpenCV camera frame).
 rdpn_layer(render/geometry rdpn_render_geometry
-  SOURCES geometry/anchors.cc geometry/camera.cc
+  SOURCES geometry/anchors.cc geometry/camera.cc geometry/look_at.cc
   DEPENDS render/util)
 
 # io: BOP files, images, label files.
@@ -58,22 +58,21 @@ rdpn_layer(render/appearance rdpn_render_appearance
 
 # verify: label checks, the verifier, its table and report, the contact sheet.
 rdpn_layer(render/verify rdpn_render_verify
-  SOURCES verify/contact_sheet.cc verify/verify.cc verify/verify_report.cc
+  SOURCES verify/contact_sheet.cc verify/palette.cc verify/verify.cc verify/verify_report.cc
   DEPENDS render/raycast
   PRIVATE_LINK TBB::tbb)
 
 # scene: recipes, placement, physics, procedural shapes, cameras.
 rdpn_layer(render/scene rdpn_render_scene
-  SOURCES scene/camera_sampler.cc scene/physics.cc scene/placement.cc scene/procedural_shapes.cc
-          scene/recipe.cc scene/scene_sampler.cc
+  SOURCES scene/camera_presets.cc scene/camera_sampler.cc scene/physics.cc scene/placement.cc
+          scene/procedural_shapes.cc scene/recipe_reader.cc scene/builtin_recipes.cc
   DEPENDS render/appearance
-  PRIVATE_LINK yaml-cpp ${BULLET_LIBRARIES})
+  PRIVATE_LINK ${BULLET_LIBRARIES})
 target_include_directories(rdpn_render_scene SYSTEM PRIVATE ${BULLET_INCLUDE_DIRS})
 
 # dataset: the dataset pipelines (recipe scenes, flying scenes), the labels job, the writer.
 rdpn_layer(render/dataset rdpn_render_dataset
-  SOURCES dataset/dataset_labels.cc dataset/dataset_writer.cc dataset/flying_dataset.cc
-          dataset/recipe_dataset.cc
+  SOURCES dataset/dataset_labels.cc dataset/dataset_writer.cc dataset/recipe_dataset.cc
   DEPENDS render/scene
   PRIVATE_LINK TBB::tbb)
 

@@ -85,10 +85,12 @@ case "${1:-}" in
     declare -A change=(
       [residual]="" [plain]="model.coordinates=plain" [k_org]="model.intrinsics=org"
       [2d3d]="model.correspondences=2d3d" [3d3d]="model.correspondences=3d3d"
-      [anchors4]="model.anchors=4" [anchors16]="model.anchors=16" [anchors64]="model.anchors=64")
+      [anchors4]="model.anchors=4 model.recompute_anchors=true"
+      [anchors16]="model.anchors=16 model.recompute_anchors=true"
+      [anchors64]="model.anchors=64 model.recompute_anchors=true")
     for name in ${ABLATIONS:-$ALL_ABLATIONS}; do
       extra=()
-      [ -n "${change[$name]}" ] && extra=(--set "${change[$name]}")
+      for setting in ${change[$name]}; do extra+=(--set "$setting"); done
       train_and_eval "ablation${steps}_$name" train/configs/lmo_driller.yaml \
         --set "train.steps=$steps" --set train.checkpoint_every=100 "${extra[@]}"
     done

@@ -26,6 +26,8 @@ add_executable(rdpn_render_tests
   render/sensor_noise_test.cc
   render/test_meshes.cc
   render/test_paths.cc
+  render/test_scenes.cc
+  render/util/yaml_reader_test.cc
   render/verify_test.cc
 )
 target_compile_options(rdpn_render_tests PRIVATE ${RDPN_WARNINGS})

@@ -1,6 +1,7 @@
-// rdpn-render scenes: renders a BOP split with exact labels, either from a scene recipe
-// (--recipe scenes/*.yaml: physics drops, tabletop, flying; PBR images, sensor noise) or as the
-// original flying scenes driven by options (--models, --scenes N, --views M).
+// rdpn-render scenes: renders a BOP split with exact labels from a scene recipe, either a file
+// (--recipe scenes/*.yaml: physics drops, tabletop, flying; PBR images, sensor noise) or the
+// built-in flying recipe driven by options (--models, --scenes N, --views M). Both go through
+// the one recipe pipeline (render/dataset/recipe_dataset.h).
 #include <tbb/global_control.h>
 
 #include <cstdio>
@@ -9,28 +10,26 @@
 
 #include "render/cli/commands.h"
 #include "render/cli/int_range.h"
-#include "render/dataset/flying_dataset.h"
 #include "render/dataset/recipe_dataset.h"
-#include "render/scene/recipe.h"
+#include "render/scene/builtin_recipes.h"
+#include "render/scene/recipe_reader.h"
 #include "render/util/error.h"
+#include "render/util/folder_name.h"
 #include "render/util/progress.h"
 
 namespace rdpn::cli {
 namespace {
 
 struct ScenesArgs {
-  FlyingDatasetOptions dataset;
+  FlyingRecipeOptions flying;  // the built-in recipe's knobs (--models and the flying flags)
+  std::filesystem::path dataset_dir;
   std::filesystem::path recipe;
   std::string scenes;  // flying: a count; recipe: FIRST:LAST (inclusive) or ID
-  std::string shard;   // recipe: I/N
+  std::string shard;   // I/N
   std::string objects = "3:6";
+  int first_scene = 0;  // flying: id of the first scene
   int threads = 0;
 };
-
-void parse_objects_range(const std::string& text, FlyingSceneOptions& scene) {
-  std::tie(scene.objects_min, scene.objects_max) =
-      parse_int_range(text, "--objects", "N or MIN:MAX");
-}
 
 void parse_scene_range(const std::string& text, RecipeRunOptions& run) {
   std::tie(run.first_scene, run.last_scene) =
@@ -48,22 +47,8 @@ void parse_shard(const std::string& text, RecipeRunOptions& run) {
   run.shard_count = count;
 }
 
-int run_recipe(const ScenesArgs& args, const CLI::App& command) {
-  for (const char* flying_only :
-       {"--views", "--objects", "--obj-ids", "--first-scene", "--depth-scale", "--anchors"}) {
-    if (command.count(flying_only) > 0) {
-      throw_input_error(flying_only, "", "no such option with --recipe (the recipe says it)",
-                        "given");
-    }
-  }
-  Recipe recipe = load_recipe(args.recipe);
-  if (command.count("--seed") > 0) recipe.seed = args.dataset.seed;
-  if (command.count("--split") > 0) recipe.split = args.dataset.split;
-  if (command.count("--models") > 0) recipe.targets.models_dir = args.dataset.models_dir;
-  RecipeRunOptions run;
-  run.dataset_dir = args.dataset.dataset_dir;
-  if (!args.scenes.empty()) parse_scene_range(args.scenes, run);
-  if (!args.shard.empty()) parse_shard(args.shard, run);
+// Renders the scenes `run` selects of `recipe` and prints what was done.
+int render(const Recipe& recipe, const RecipeRunOptions& run) {
   const std::vector<int> scene_ids = select_scenes(recipe, run);
   Progress progress("scenes", static_cast<long>(scene_ids.size()) * recipe.views, "images");
   const DatasetRunSummary summary = render_recipe_dataset(recipe, run, &progress);
@@ -74,29 +59,57 @@ int run_recipe(const ScenesArgs& args, const CLI::App& command) {
   return rdpn::kExitOk;
 }
 
-int run_flying(ScenesArgs& args, const CLI::App& command) {
-  if (command.count("--shard") > 0) {
-    throw_input_error("--shard", "", "--recipe to go with it (or --first-scene)", "given");
+int run_recipe(const ScenesArgs& args, const CLI::App& command) {
+  for (const char* flying_only :
+       {"--views", "--objects", "--obj-ids", "--first-scene", "--depth-scale", "--anchors"}) {
+    if (command.count(flying_only) > 0) {
+      throw_input_error(flying_only, "", "no such option with --recipe (the recipe says it)",
+                        "given");
+    }
   }
-  FlyingDatasetOptions& options = args.dataset;
+  Recipe recipe = load_recipe(args.recipe);
+  if (command.count("--seed") > 0) recipe.seed = args.flying.seed;
+  if (command.count("--split") > 0) {
+    if (!is_plain_folder_name(args.flying.split)) {
+      throw_input_error("--split", "", "a folder name (letters, digits, _ - .)",
+                        "'" + args.flying.split + "'");
+    }
+    recipe.split = args.flying.split;
+  }
+  if (command.count("--models") > 0) recipe.targets.models_dir = args.flying.models_dir;
+  RecipeRunOptions run;
+  run.dataset_dir = args.dataset_dir;
+  if (!args.scenes.empty()) parse_scene_range(args.scenes, run);
+  if (!args.shard.empty()) parse_shard(args.shard, run);
+  return render(recipe, run);
+}
+
+// The built-in flying recipe: scenes FIRST .. FIRST + N - 1 of it.
+int run_flying(ScenesArgs& args) {
+  FlyingRecipeOptions& options = args.flying;
   if (options.models_dir.empty()) {
     throw_input_error("--models", "", "a BOP models folder (or --recipe FILE)", "missing");
   }
+  int count = 2;
   if (!args.scenes.empty()) {
     char tail = 0;
-    if (std::sscanf(args.scenes.c_str(), "%d%c", &options.scene_count, &tail) != 1) {
-      throw_input_error("--scenes", "", "a number of scenes (ranges need --recipe)", args.scenes);
+    if (std::sscanf(args.scenes.c_str(), "%d%c", &count, &tail) != 1 || count < 1) {
+      throw_input_error("--scenes", "", "a number of scenes >= 1 (ranges need --recipe)",
+                        args.scenes);
     }
   }
-  parse_objects_range(args.objects, options.scene);
-  Progress progress("scenes", static_cast<long>(options.scene_count) * options.scene.views,
-                    "images");
-  const DatasetRunSummary summary = render_flying_dataset(options, &progress);
-  progress.finish();
-  std::printf("rendered %d scenes (%d images), skipped %d complete scenes: %s\n",
-              summary.scenes_rendered, summary.images, summary.scenes_skipped,
-              (options.dataset_dir / options.split).c_str());
-  return rdpn::kExitOk;
+  if (args.first_scene < 0) {
+    throw_input_error("--first-scene", "", "a scene id >= 0", std::to_string(args.first_scene));
+  }
+  std::tie(options.objects.min, options.objects.max) =
+      parse_int_range(args.objects, "--objects", "N or MIN:MAX");
+  options.scenes = args.first_scene + count;
+  RecipeRunOptions run;
+  run.dataset_dir = args.dataset_dir;
+  run.first_scene = args.first_scene;
+  run.last_scene = options.scenes - 1;
+  if (!args.shard.empty()) parse_shard(args.shard, run);
+  return render(flying_recipe(options), run);
 }
 
 }  // namespace
@@ -107,28 +120,32 @@ Command add_scenes_command(CLI::App& app) {
       "scenes",
       "Render a BOP split from a scene recipe (--recipe), or N flying scenes x M views of "
       "objects at random, non-intersecting poses (--models)");
-  FlyingDatasetOptions& d = args->dataset;
+  FlyingRecipeOptions& d = args->flying;
   command->add_option("--recipe", args->recipe, "Scene recipe (scenes/*.yaml)");
   command->add_option("--models", d.models_dir,
                       "BOP models folder (flying scenes; with --recipe: replaces targets.models)");
-  command->add_option("--out", d.dataset_dir, "Dataset folder (camera.json, SPLIT/)")->required();
+  command->add_option("--out", args->dataset_dir, "Dataset folder (camera.json, models/, SPLIT/)")
+      ->required();
   command->add_option("--split", d.split, "Split name (default: the recipe's, or train_synt)");
   command->add_option("--scenes", args->scenes,
                       "Flying: number of scenes (default 2). Recipe: scene ids FIRST:LAST "
                       "(inclusive) or ID (default: all of the recipe)");
   command->add_option("--shard", args->shard,
-                      "Recipe: render shard I of N (I/N, contiguous blocks of the scenes)");
-  command->add_option("--first-scene", d.first_scene, "Flying: id of the first scene")
+                      "Render shard I of N (I/N, contiguous blocks of the scenes)");
+  command->add_option("--first-scene", args->first_scene, "Flying: id of the first scene")
       ->capture_default_str();
-  command->add_option("--views", d.scene.views, "Flying: views per scene")->capture_default_str();
+  command->add_option("--views", d.views, "Flying: views per scene")->capture_default_str();
   command->add_option("--objects", args->objects, "Flying: objects per scene, N or MIN:MAX")
       ->capture_default_str();
-  command->add_option("--obj-ids", d.scene.obj_ids, "Flying: objects to use (default: all)");
+  command->add_option("--obj-ids", d.obj_ids, "Flying: objects to use (default: all)");
   command->add_option("--seed", d.seed, "Master seed (overrides the recipe's)")
       ->capture_default_str();
   command->add_option("--depth-scale", d.depth_scale, "Flying: depth_mm = PNG value * depth_scale")
       ->capture_default_str();
-  command->add_option("--anchors", d.anchors_k, "Flying: K for models without anchors.json")
+  command
+      ->add_option("--anchors", d.anchors,
+                   "Flying: K (0: the models folder's anchors.json, or 32 without one; "
+                   "given, it must agree with anchors.json)")
       ->capture_default_str();
   command->add_option("--threads", args->threads, "Worker threads (0: all cores)")
       ->capture_default_str();
@@ -138,7 +155,7 @@ Command add_scenes_command(CLI::App& app) {
       limit = std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism,
                                                     args->threads);
     }
-    return args->recipe.empty() ? run_flying(*args, *command) : run_recipe(*args, *command);
+    return args->recipe.empty() ? run_flying(*args) : run_recipe(*args, *command);
   };
 }
 

@@ -7,6 +7,7 @@
 
 #include "render/appearance/sensor_noise.h"
 #include "render/appearance/shading.h"
+#include "render/scene/camera_presets.h"
 #include "render/scene/camera_sampler.h"
 #include "render/util/atomic_file.h"
 #include "render/util/error.h"
@@ -206,8 +207,10 @@ std::vector<ExtraInstance> RecipeScene::extra_instances(int view) const {
 
 RecipeRenderer::RecipeRenderer(Recipe recipe) : recipe_(std::move(recipe)) {
   const std::string file = recipe_.file.string();
+  const int anchors = recipe_.anchors > 0 ? recipe_.anchors : kDefaultAnchors;
   targets_ = std::make_unique<ObjectDb>(
-      load_models(recipe_.targets.models_dir, recipe_.anchors, file, "targets.models"));
+      load_models(recipe_.targets.models_dir, anchors, file, "targets.models"));
+  if (recipe_.anchors > 0) require_anchor_count(*targets_, recipe_.anchors, file + ": anchors");
   target_pool_ = model_pool(*targets_, recipe_.targets, file, "targets.obj_ids");
   if (target_pool_.empty()) {
     throw_input_error(file, "targets", "at least one object", recipe_.targets.models_dir.string());
@@ -217,8 +220,8 @@ RecipeRenderer::RecipeRenderer(Recipe recipe) : recipe_(std::move(recipe)) {
               target_collisions_);
   if (recipe_.has_distractor_models) {
     const ModelSelection& d = recipe_.distractor_models;
-    distractors_ = std::make_unique<ObjectDb>(
-        load_models(d.models_dir, recipe_.anchors, file, "distractors.models"));
+    distractors_ =
+        std::make_unique<ObjectDb>(load_models(d.models_dir, anchors, file, "distractors.models"));
     distractor_pool_ = model_pool(*distractors_, d, file, "distractors.obj_ids");
     // The same model as a target and an unlabelled distractor would teach contradictions.
     std::error_code ignored;
@@ -251,23 +254,30 @@ RecipeRenderer::RecipeRenderer(Recipe recipe) : recipe_(std::move(recipe)) {
 
 RecipeRenderer::~RecipeRenderer() = default;
 
-RecipeScene RecipeRenderer::sample_scene(int scene_id) const {
-  const Recipe& r = recipe_;
-  RecipeScene scene;
-  scene.scene_id = scene_id;
-
-  // What is in the scene.
-  Rng content = seeds::scene(r.seed, seeds::SceneStream::kContent, scene_id);
-  const std::vector<int> targets = draw_ids(target_pool_, r.targets.per_scene, content);
-  std::vector<int> distractors;
-  if (!distractor_pool_.empty()) {
-    distractors = draw_ids(distractor_pool_, r.distractor_models.per_scene, content);
-  }
+struct RecipeRenderer::Contents {
   struct Shape {
     ShapeKind kind;
     Eigen::Vector3d scale;
   };
+  std::vector<int> targets, distractors;  // obj_ids
   std::vector<Shape> shapes;
+};
+
+struct RecipeRenderer::Bodies {
+  std::vector<ConvexHull> shape_hulls;  // the scaled shapes' own (the models' are the renderer's)
+  std::vector<CollisionHull> shape_collisions;
+  std::vector<const ConvexHull*> hulls;  // targets, distractor models, shapes
+  std::vector<const CollisionHull*> collisions;
+};
+
+RecipeRenderer::Contents RecipeRenderer::draw_contents(int scene_id) const {
+  const Recipe& r = recipe_;
+  Rng content = seeds::scene(r.seed, seeds::SceneStream::kContent, scene_id);
+  Contents contents;
+  contents.targets = draw_ids(target_pool_, r.targets.per_scene, content);
+  if (!distractor_pool_.empty()) {
+    contents.distractors = draw_ids(distractor_pool_, r.distractor_models.per_scene, content);
+  }
   const int shape_count =
       content.uniform_int(r.procedural.per_scene.min, r.procedural.per_scene.max);
   for (int i = 0; i < shape_count; ++i) {
@@ -275,37 +285,40 @@ RecipeScene RecipeRenderer::sample_scene(int scene_id) const {
         r.procedural
             .shapes[content.uniform_int(0, static_cast<int>(r.procedural.shapes.size()) - 1)];
     const double size = content.uniform(r.procedural.size_mm.min, r.procedural.size_mm.max);
-    shapes.push_back({kind, sample_shape_scale(kind, size, content)});
+    contents.shapes.push_back({kind, sample_shape_scale(kind, size, content)});
   }
+  return contents;
+}
 
-  // Where it goes: targets, then distractor models, then shapes.
-  std::vector<ConvexHull> shape_hulls;
-  std::vector<CollisionHull> shape_collisions;
-  for (const Shape& shape : shapes) {
+RecipeRenderer::Bodies RecipeRenderer::hulls_of(const Contents& contents) const {
+  Bodies bodies;
+  for (const Contents::Shape& shape : contents.shapes) {
     const int kind = static_cast<int>(shape.kind);
-    shape_hulls.push_back(scaled_hull(shape_hulls_[kind], shape.scale));
-    shape_collisions.push_back(scaled_collision_hull(shape_collisions_[kind], shape.scale));
+    bodies.shape_hulls.push_back(scaled_hull(shape_hulls_[kind], shape.scale));
+    bodies.shape_collisions.push_back(scaled_collision_hull(shape_collisions_[kind], shape.scale));
   }
-  std::vector<const ConvexHull*> hulls;
-  std::vector<const CollisionHull*> collisions;
-  for (int id : targets) {
-    hulls.push_back(&target_hulls_.at(id));
-    collisions.push_back(&target_collisions_.at(id));
+  for (int id : contents.targets) {
+    bodies.hulls.push_back(&target_hulls_.at(id));
+    bodies.collisions.push_back(&target_collisions_.at(id));
   }
-  for (int id : distractors) {
-    hulls.push_back(&distractor_hulls_.at(id));
-    collisions.push_back(&distractor_collisions_.at(id));
+  for (int id : contents.distractors) {
+    bodies.hulls.push_back(&distractor_hulls_.at(id));
+    bodies.collisions.push_back(&distractor_collisions_.at(id));
   }
-  for (size_t i = 0; i < shapes.size(); ++i) {
-    hulls.push_back(&shape_hulls[i]);
-    collisions.push_back(&shape_collisions[i]);
+  for (size_t i = 0; i < contents.shapes.size(); ++i) {
+    bodies.hulls.push_back(&bodies.shape_hulls[i]);
+    bodies.collisions.push_back(&bodies.shape_collisions[i]);
   }
-  Rng placement_rng = seeds::scene(r.seed, seeds::SceneStream::kPlacement, scene_id);
-  scene.placement = place_bodies(hulls, r.placement, placement_rng, collisions);
-  const ScenePlacement& placed = scene.placement;
+  return bodies;
+}
 
-  // Materials: a fixed number of draws per body and surface, whether it was kept or not.
-  Rng material_rng = seeds::scene(r.seed, seeds::SceneStream::kMaterials, scene_id);
+// Materials: a fixed number of draws per body and surface, whether it was kept or not. Then the
+// kept bodies: targets to the ground truth, the others to the extras.
+void RecipeRenderer::add_bodies(const Contents& contents, const Bodies& bodies,
+                                RecipeScene& scene) const {
+  const Recipe& r = recipe_;
+  const ScenePlacement& placed = scene.placement;
+  Rng material_rng = seeds::scene(r.seed, seeds::SceneStream::kMaterials, scene.scene_id);
   const MaterialRanges& ranges = r.materials.ranges;
   for (const StaticSurface& surface : placed.surfaces) {
     SceneExtra extra;
@@ -315,17 +328,18 @@ RecipeScene RecipeRenderer::sample_scene(int scene_id) const {
     extra.material = sample_surface_material(material_rng, ranges, surface_images_);
     scene.extras.push_back(extra);
   }
+  const size_t targets = contents.targets.size(), models = targets + contents.distractors.size();
   std::vector<Material> body_materials;
-  for (size_t i = 0; i < targets.size() + distractors.size(); ++i) {
+  for (size_t i = 0; i < models; ++i) {
     body_materials.push_back(sample_object_material(material_rng, ranges));
   }
-  for (size_t i = 0; i < shapes.size(); ++i) {
+  for (size_t i = 0; i < contents.shapes.size(); ++i) {
     body_materials.push_back(sample_surface_material(material_rng, ranges, surface_images_));
   }
-  for (size_t i = 0; i < hulls.size(); ++i) {
+  for (size_t i = 0; i < bodies.hulls.size(); ++i) {
     if (!placed.kept[i]) continue;
-    if (i < targets.size()) {
-      scene.obj_ids.push_back(targets[i]);
+    if (i < targets) {
+      scene.obj_ids.push_back(contents.targets[i]);
       scene.world_from_obj.push_back(placed.world_from_obj[i]);
       scene.materials.push_back(body_materials[i]);
       continue;
@@ -333,29 +347,32 @@ RecipeScene RecipeRenderer::sample_scene(int scene_id) const {
     SceneExtra extra;
     extra.world_from_obj = placed.world_from_obj[i];
     extra.material = body_materials[i];
-    if (i < targets.size() + distractors.size()) {
-      extra.mesh = distractor_mesh_.at(distractors[i - targets.size()]);
+    if (i < models) {
+      extra.mesh = distractor_mesh_.at(contents.distractors[i - targets]);
     } else {
-      const Shape& shape = shapes[i - targets.size() - distractors.size()];
+      const Contents::Shape& shape = contents.shapes[i - models];
       extra.mesh = shape_mesh_[static_cast<int>(shape.kind)];
       extra.scale = shape.scale;
     }
     scene.extras.push_back(extra);
   }
+}
 
-  Rng light_rng = seeds::scene(r.seed, seeds::SceneStream::kLights, scene_id);
-  scene.lights = sample_lights(r.lights, placed.shell_centre, light_rng);
-
-  // Cameras: around the shell centre, looking near the kept targets, clear of every surface.
+// Cameras: around the shell centre, looking near the kept targets, clear of every surface.
+std::vector<Pose> RecipeRenderer::sample_views(const Bodies& bodies, size_t targets,
+                                               const RecipeScene& scene) const {
+  const Recipe& r = recipe_;
+  const ScenePlacement& placed = scene.placement;
   CameraScene cameras;
   cameras.shell_centre = placed.shell_centre;
-  for (size_t i = 0; i < hulls.size(); ++i) {
+  for (size_t i = 0; i < bodies.hulls.size(); ++i) {
     if (!placed.kept[i]) continue;
-    const Eigen::Vector3d centre = placed.world_from_obj[i].apply(hulls[i]->centroid_mm);
-    if (i < targets.size()) cameras.look_targets.push_back(centre);
+    const ConvexHull& hull = *bodies.hulls[i];
+    const Eigen::Vector3d centre = placed.world_from_obj[i].apply(hull.centroid_mm);
+    if (i < targets) cameras.look_targets.push_back(centre);
     double radius = 0;
-    for (const Eigen::Vector3d& v : hulls[i]->vertices_mm) {
-      radius = std::max(radius, (v - hulls[i]->centroid_mm).norm());
+    for (const Eigen::Vector3d& v : hull.vertices_mm) {
+      radius = std::max(radius, (v - hull.centroid_mm).norm());
     }
     cameras.sphere_centres.push_back(centre);
     cameras.sphere_radii.push_back(radius);
@@ -371,8 +388,22 @@ RecipeScene RecipeRenderer::sample_scene(int scene_id) const {
     probe.cam_from_world = {cam_from_world};
     return nearest_in_view(*labels_, K, probe.ground_truth(0), probe.extra_instances(0));
   };
-  Rng camera_rng = seeds::scene(r.seed, seeds::SceneStream::kCameras, scene_id);
-  scene.cam_from_world = sample_cameras(r.camera, r.views, cameras, camera_rng);
+  Rng camera_rng = seeds::scene(r.seed, seeds::SceneStream::kCameras, scene.scene_id);
+  return sample_cameras(r.camera, r.views, cameras, camera_rng);
+}
+
+RecipeScene RecipeRenderer::sample_scene(int scene_id) const {
+  const Recipe& r = recipe_;
+  RecipeScene scene;
+  scene.scene_id = scene_id;
+  const Contents contents = draw_contents(scene_id);
+  const Bodies bodies = hulls_of(contents);
+  Rng placement_rng = seeds::scene(r.seed, seeds::SceneStream::kPlacement, scene_id);
+  scene.placement = place_bodies(bodies.hulls, r.placement, placement_rng, bodies.collisions);
+  add_bodies(contents, bodies, scene);
+  Rng light_rng = seeds::scene(r.seed, seeds::SceneStream::kLights, scene_id);
+  scene.lights = sample_lights(r.lights, scene.placement.shell_centre, light_rng);
+  scene.cam_from_world = sample_views(bodies, contents.targets.size(), scene);
   return scene;
 }
 

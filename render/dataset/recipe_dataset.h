@@ -17,7 +17,6 @@
 #include "render/appearance/materials.h"
 #include "render/appearance/pbr_renderer.h"
 #include "render/dataset/dataset_writer.h"
-#include "render/dataset/flying_dataset.h"
 #include "render/models/object_db.h"
 #include "render/scene/placement.h"
 #include "render/scene/recipe.h"
@@ -99,6 +98,16 @@ class RecipeRenderer {
   const LabelRenderer& labels() const { return *labels_; }
 
  private:
+  // The steps of sample_scene, in the order they draw from their seed streams.
+  struct Contents;  // what is in the scene (targets, distractor models, shapes)
+  struct Bodies;    // their hulls, targets first
+  Contents draw_contents(int scene_id) const;
+  Bodies hulls_of(const Contents& contents) const;
+  void add_bodies(const Contents& contents, const Bodies& bodies, RecipeScene& scene) const;
+  /// Views of the scene; the first `targets` bodies are the targets the cameras look at.
+  std::vector<Pose> sample_views(const Bodies& bodies, size_t targets,
+                                 const RecipeScene& scene) const;
+
   Recipe recipe_;
   std::unique_ptr<ObjectDb> targets_;
   std::unique_ptr<ObjectDb> distractors_;
@@ -117,6 +126,12 @@ class RecipeRenderer {
 
 /// Renders the selected scenes of a recipe (parallel over scenes, each scene's physics in one
 /// thread) and writes DATASET/camera.json and DATASET/models/ (the targets; when missing).
+struct DatasetRunSummary {
+  int scenes_rendered = 0;
+  int scenes_skipped = 0;  // already complete
+  int images = 0;          // images rendered by this run
+};
+
 DatasetRunSummary render_recipe_dataset(const Recipe& recipe, const RecipeRunOptions& options,
                                         Progress* progress = nullptr);
 

@@ -8,6 +8,8 @@
 namespace rdpn {
 
 inline constexpr int kMaxAnchors = 256;
+/// K where nothing says otherwise (no anchors.json, no setting): the paper's 32.
+inline constexpr int kDefaultAnchors = 32;
 
 /// Farthest point sampling over `vertices_mm`, started from the vertex farthest from
 /// `bbox_centre_mm` (ties: lowest index), each next anchor the vertex whose distance to the

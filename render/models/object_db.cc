@@ -315,7 +315,22 @@ ObjectDb ObjectDb::load(const fs::path& models_dir, int default_k) {
 
   ObjectDb db;
   for (ObjectModel& model : models) db.objects_[model.obj_id] = std::move(model);
+  if (have_anchors) db.anchors_file_ = anchors_file;
   return db;
+}
+
+void require_anchor_count(const ObjectDb& db, int k, const std::string& setting) {
+  if (db.anchors_file().empty()) return;
+  for (const auto& [obj_id, model] : db.objects()) {
+    if (static_cast<int>(model.anchors.size()) == k) continue;
+    throw_input_error(setting, "",
+                      "the K of " + db.anchors_file().string() + ", " +
+                          std::to_string(model.anchors.size()) + " (obj_id " +
+                          std::to_string(obj_id) +
+                          "; for another K build a models folder with `rdpn-render models "
+                          "--anchors K`)",
+                      std::to_string(k));
+  }
 }
 
 const ObjectModel& ObjectDb::at(int obj_id) const {

@@ -57,6 +57,9 @@ class ObjectDb {
 
   void add(ObjectModel model);  // replaces an existing id
 
+  /// The anchors.json the anchors were read from; empty when they were computed (no such file).
+  const std::filesystem::path& anchors_file() const { return anchors_file_; }
+
   /// Writes obj_{id:06d}.ply, models_info.json and anchors.json into `models_dir` (created),
   /// every file atomically, models_info.json last (a folder without it is not complete). A texture
   /// outside `models_dir` (or embedded in the source file) is written beside the model as
@@ -65,7 +68,14 @@ class ObjectDb {
 
  private:
   std::map<int, ObjectModel> objects_;
+  std::filesystem::path anchors_file_;
 };
+
+/// K has one source of truth, the models folder's anchors.json: when the anchors were read from
+/// it, a setting that asks for another K (`setting` names it, e.g. "recipe.yaml: anchors") is an
+/// rdpn::Error naming both, never a silent recomputation. Without anchors.json (computed anchors)
+/// there is nothing to disagree with.
+void require_anchor_count(const ObjectDb& db, int k, const std::string& setting);
 
 /// One entry of models_info.json <-> ModelInfo (the file keys entries by obj_id: "1": {...}).
 /// Keys: diameter, min_x, min_y, min_z, size_x, size_y, size_z, and symmetries_discrete /

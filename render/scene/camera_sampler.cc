@@ -3,7 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
-#include "render/scene/scene_sampler.h"
+#include "render/geometry/look_at.h"
 #include "render/util/error.h"
 
 namespace rdpn {

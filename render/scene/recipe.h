@@ -1,8 +1,7 @@
 #pragma once
-// Scene recipes (scenes/*.yaml): everything a dataset looks like, parsed into one struct and
-// validated in one place. Every key is checked: an unknown or mistyped key, a wrong type or a
-// value out of range is an rdpn::Error naming the recipe file, the key path (e.g.
-// "camera.radius_mm", with its line) and what was expected. scenes/README.md documents every key.
+// Scene recipes (scenes/*.yaml): the schema, everything a dataset looks like in one struct.
+// recipe_reader.h reads files into it (every key validated); builtin_recipes.h makes recipes in
+// code; scenes/README.md documents every key.
 //
 // Lengths in mm, angles in degrees in the file (radians nowhere in the file). Paths (models
 // folders, texture folders) are relative to the recipe file's folder unless absolute. Every
@@ -17,15 +16,9 @@
 #include "render/appearance/sensor_noise.h"
 #include "render/geometry/camera.h"
 #include "render/scene/procedural_shapes.h"
+#include "render/util/range.h"
 
 namespace rdpn {
-
-struct Range {
-  double min = 0, max = 0;
-};
-struct IntRange {
-  int min = 0, max = 0;
-};
 
 /// Models drawn per scene from a BOP models folder.
 struct ModelSelection {
@@ -147,7 +140,7 @@ struct Recipe {
   int scenes = 1;  // scene ids 0 .. scenes - 1
   int views = 1;   // images per scene
   double depth_scale = 0.1;
-  int anchors = 32;  // K for models folders without anchors.json
+  int anchors = 0;  // K; 0: anchors.json's, or 32 for folders without one (given: must agree)
   ModelSelection targets;
   bool has_distractor_models = false;
   ModelSelection distractor_models;
@@ -159,17 +152,5 @@ struct Recipe {
   RenderSpec render;
   SensorSpec sensor;
 };
-
-/// Reads and validates a recipe file. Throws rdpn::Error naming the file and the key.
-Recipe load_recipe(const std::filesystem::path& file);
-/// The same from YAML text; `file` names it in errors and anchors relative paths.
-Recipe parse_recipe(const std::string& yaml_text, const std::filesystem::path& file);
-
-/// Intrinsics presets: "lm" and "lmo" (Primesense, 640 x 480), "ycbv" (640 x 480). Throws
-/// rdpn::Error naming `where` for another name.
-Intrinsics intrinsics_preset(const std::string& name, const std::string& where);
-/// The intrinsics resampled to width x height (pixel-centre convention: a pixel centre u maps to
-/// (u + 0.5) * s - 0.5).
-Intrinsics resize_intrinsics(const Intrinsics& k, int width, int height);
 
 }  // namespace rdpn

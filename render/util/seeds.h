@@ -25,11 +25,6 @@ inline Rng scene(uint64_t master, SceneStream stream, int scene_id) {
              static_cast<uint64_t>(scene_id));
 }
 
-/// The one generator of flying scene `scene_id` (objects, poses, cameras).
-inline Rng flying_scene(uint64_t master, int scene_id) {
-  return Rng(master, static_cast<uint64_t>(scene_id));
-}
-
 /// The seed of view `view` of scene `scene_id`: its sample jitter, sensor noise, background.
 inline uint64_t view(uint64_t master, int scene_id, int view) {
   return mix64(master ^ mix64(static_cast<uint64_t>(scene_id) * 1000003ull + view));

@@ -9,21 +9,12 @@
 #include "render/io/image_io.h"
 #include "render/io/label_file.h"
 #include "render/util/error.h"
-#include "render/util/random.h"
+#include "render/verify/palette.h"
 
 namespace rdpn {
 namespace fs = std::filesystem;
 
 namespace {
-
-// Golden-ratio hues: neighbouring indices differ strongly; the same index keeps its colour.
-cv::Vec3b palette(uint64_t index) {
-  const double hue = std::fmod(static_cast<double>(index) * 0.618033988749895, 1.0) * 180.0;
-  cv::Mat hsv(1, 1, CV_8UC3, cv::Scalar(hue, 210, index % 2 ? 255 : 200));
-  cv::Mat bgr;
-  cv::cvtColor(hsv, bgr, cv::COLOR_HSV2BGR);
-  return bgr.at<cv::Vec3b>(0, 0);
-}
 
 cv::Mat depth_tile(const cv::Mat& depth16) {
   std::vector<uint16_t> values;
@@ -60,7 +51,7 @@ cv::Mat masks_tile(const cv::Mat& rgb, const ScenePaths& paths, int im_id, int c
     if (mask.size() != tile.size()) {
       throw_input_error(paths.mask_visib(im_id, gt_id).string(), "", "the image size", "another");
     }
-    const cv::Vec3b colour = palette(3 * gt_id + 1);
+    const cv::Vec3b colour = instance_colour(static_cast<int>(gt_id));
     for (int v = 0; v < tile.rows; ++v) {
       for (int u = 0; u < tile.cols; ++u) {
         if (mask.at<uint8_t>(v, u) == 0) continue;
@@ -81,8 +72,7 @@ cv::Mat region_tile(const fs::path& label_file, const cv::Size& size) {
     for (int u = 0; u < size.width; ++u) {
       const size_t i = static_cast<size_t>(v) * size.width + u;
       if (labels.region[i] == 0) continue;
-      tile.at<cv::Vec3b>(v, u) =
-          palette(mix64(labels.instance[i] * 1000003ull + labels.region[i]) % 4096);
+      tile.at<cv::Vec3b>(v, u) = anchor_colour(static_cast<int>(labels.region[i]) - 1);
     }
   }
   return tile;

@@ -10,28 +10,13 @@
 #include "render/io/image_io.h"
 #include "render/util/atomic_file.h"
 #include "render/util/error.h"
+#include "render/verify/palette.h"
 #include "render/verify/verify.h"
 
 namespace rdpn {
 namespace fs = std::filesystem;
 
 namespace {
-
-/// A fixed palette: colour of anchor index `index` (region index + 1 - 1), BGR. Hues follow the
-/// golden ratio so neighbouring indices differ strongly; the same index always has one colour.
-cv::Vec3b palette(int index) {
-  const double hue = std::fmod(index * 0.618033988749895, 1.0) * 180.0;  // OpenCV hue: 0..180
-  const int value = (index / 7) % 2 == 0 ? 255 : 190;
-  cv::Mat hsv(1, 1, CV_8UC3, cv::Scalar(hue, 200, value));
-  cv::Mat bgr;
-  cv::cvtColor(hsv, bgr, cv::COLOR_HSV2BGR);
-  return bgr.at<cv::Vec3b>(0, 0);
-}
-
-/// Colour of visible instance `gt_id` in the overlays.
-cv::Vec3b instance_colour(int gt_id) {
-  return palette(3 * gt_id + 1);
-}
 
 void legend(cv::Mat& image, const std::string& text) {
   const int font = cv::FONT_HERSHEY_SIMPLEX;
@@ -89,10 +74,10 @@ class FrameDrawer {
     cv::Mat image(h_, w_, CV_8UC3, cv::Scalar(0, 0, 0));
     for_labelled([&](int u, int v, size_t i, size_t) {
       if (f_.stored.region[i] > 0) {
-        image.at<cv::Vec3b>(v, u) = palette(static_cast<int>(f_.stored.region[i]) - 1);
+        image.at<cv::Vec3b>(v, u) = anchor_colour(static_cast<int>(f_.stored.region[i]) - 1);
       }
     });
-    legend(image, "region: colour per anchor (fixed palette)");
+    legend(image, "region: colour per anchor (render/verify/palette.h)");
     return image;
   }
 

@@ -21,7 +21,7 @@
 
 #include "render/dataset/dataset_writer.h"
 #include "render/dataset/recipe_dataset.h"
-#include "render/scene/recipe.h"
+#include "render/scene/recipe_reader.h"
 #include "render/util/error.h"
 
 namespace fs = std::filesystem;

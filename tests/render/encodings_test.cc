@@ -6,9 +6,9 @@
 
 #include "render/raycast/gt_info.h"
 #include "render/raycast/label_renderer.h"
-#include "render/scene/scene_sampler.h"
 #include "tests/render/test_meshes.h"
 #include "tests/render/test_paths.h"
+#include "tests/render/test_scenes.h"
 
 namespace rdpn {
 namespace {
@@ -61,11 +61,11 @@ EncodingStats check_frame(const ObjectDb& db, const Intrinsics& camera,
 void expect_exact_encodings(const ObjectDb& db, int scenes, uint64_t seed) {
   const LabelRenderer renderer(db);
   const Intrinsics camera = Intrinsics::lmo();
-  FlyingSceneOptions options;
+  test::FlyingSceneOptions options;
   options.views = 2;
   size_t labelled = 0;
   for (int scene_id = 0; scene_id < scenes; ++scene_id) {
-    const SampledScene scene = sample_flying_scene(db, options, seed, scene_id);
+    const test::SampledScene scene = test::sample_flying_scene(db, options, seed, scene_id);
     for (int view = 0; view < options.views; ++view) {
       const std::vector<GtInstance> gt = scene.ground_truth(view);
       const RenderedFrame frame = renderer.render(camera, gt);

@@ -21,7 +21,7 @@
 #include "render/io/image_io.h"
 #include "render/io/label_file.h"
 #include "render/models/object_db.h"
-#include "render/scene/recipe.h"
+#include "render/scene/recipe_reader.h"
 #include "tests/render/test_meshes.h"
 #include "tests/render/test_paths.h"
 

@@ -4,7 +4,7 @@
 
 #include <fstream>
 
-#include "render/scene/recipe.h"
+#include "render/scene/recipe_reader.h"
 #include "render/util/error.h"
 #include "tests/render/test_paths.h"
 

@@ -21,14 +21,15 @@ fs::path tiny_dataset() {
   const fs::path dir =
       fs::temp_directory_path() /
       ("rdpn-train-test-data-" +
-       std::to_string(std::hash<std::string>()(RDPN_SOURCE_DIR RDPN_RENDER_BINARY)));
+       std::to_string(std::hash<std::string>()(RDPN_SOURCE_DIR RDPN_RENDER_BINARY "k8")));
   if (fs::exists(dir / "train_synt" / "000000" / "scene_gt_info.json")) return dir;
   // Render into a private folder, then rename: concurrent test processes never see a partial one.
   const fs::path staging = dir.string() + ".tmp-" + std::to_string(::getpid());
   fs::remove_all(staging);
   const std::string binary = RDPN_RENDER_BINARY, source = RDPN_SOURCE_DIR;
+  // K = 8, the tiny preset's: anchors.json is the one source of K.
   run(binary + " models --in " + source + "/assets --symmetries " + source +
-      "/assets/symmetries.json --out " + (staging / "models").string());
+      "/assets/symmetries.json --anchors 8 --out " + (staging / "models").string());
   run(binary + " scenes --models " + (staging / "models").string() + " --out " + staging.string() +
       " --scenes 1 --views 3 --seed 7");
   std::error_code error;

@@ -60,6 +60,44 @@ TEST(Dataset, SamplesAgreeWithTheirLabels) {
 
 // The label crop and the depth crop are the same pixels: the target object coordinates moved by
 // the ground-truth pose land on the camera xyz map back-projected from the depth crop (mm).
+TEST(Dataset, AKOtherThanTheModelsFoldersAnchorsJsonIsAnErrorUnlessRecomputed) {
+  TrainConfig c = test::tiny_config(test::fresh_dir());
+  c.model.anchors = 16;  // the tiny dataset's anchors.json has K = 8
+  try {
+    const Dataset dataset(c.data, c.object_table_options());
+    ADD_FAILURE() << "expected an error";
+  } catch (const Error& e) {
+    const std::string message = e.what();
+    EXPECT_NE(message.find("model.anchors"), std::string::npos) << message;
+    EXPECT_NE(message.find("anchors.json, 8"), std::string::npos) << message;
+    EXPECT_NE(message.find("found 16"), std::string::npos) << message;
+  }
+  c.recompute_anchors = true;  // the K ablation asks for it explicitly
+  const Dataset dataset(c.data, c.object_table_options());
+  EXPECT_EQ(dataset.objects().anchors_norm.size(1), 16);
+}
+
+TEST(Config, RepeatedKeysAndTyposNameTheLine) {
+  const auto message = [](const std::string& yaml) {
+    try {
+      parse_config(yaml, "my.yaml");
+    } catch (const Error& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  const std::string repeated = message("train:\n  steps: 3\n  steps: 4\n");
+  EXPECT_NE(repeated.find("my.yaml: train.steps (line 3)"), std::string::npos) << repeated;
+  EXPECT_NE(repeated.find("first on line 2"), std::string::npos) << repeated;
+  const std::string typo = message("optim:\n  lr: 0.001\n  warmup_step: 5\n");
+  EXPECT_NE(typo.find("optim.warmup_step (line 3)"), std::string::npos) << typo;
+  EXPECT_NE(typo.find("did you mean 'warmup_steps'"), std::string::npos) << typo;
+  const std::string range = message("train: {threads: 0}");
+  EXPECT_NE(range.find("train.threads (line 1): expected an integer in [1, 4096], found '0'"),
+            std::string::npos)
+      << range;
+}
+
 TEST(Dataset, TargetCoordinatesAtTheGtPoseMeetTheCameraXyzMap) {
   TrainConfig c = test::tiny_config(test::fresh_dir());
   c.data.max_instances = 0;
@@ -186,6 +224,7 @@ TEST(Fit, ResumeEqualsAnUninterruptedRun) {
   // Resuming with another training configuration is refused, naming the checkpoint.
   TrainConfig other = split;
   other.model.anchors = 4;
+  other.recompute_anchors = true;
   try {
     fit(other, options);
     ADD_FAILURE() << "expected an error";

@@ -81,8 +81,12 @@ ObjectTable make_object_table(const ObjectDb& db, const std::vector<int>& obj_id
     } else {
       entry.scale_mm = Eigen::Vector3d::Constant(std::max(model.info.diameter_mm, 1e-3));
     }
-    entry.anchors =
-        model.anchors.size() == k ? model.anchors : AnchorSet(compute_anchors(model.mesh, k));
+    if (!options.recompute_anchors && static_cast<int>(model.anchors.size()) != k) {
+      require_anchor_count(db, k, "model.anchors (or model.recompute_anchors: true)");
+    }
+    entry.anchors = static_cast<int>(model.anchors.size()) == k && !options.recompute_anchors
+                        ? model.anchors
+                        : AnchorSet(compute_anchors(model.mesh, k));
     auto anchors = table.anchors_norm.accessor<float, 3>();
     for (int i = 0; i < k; ++i) {
       const Eigen::Vector3d a =

@@ -30,7 +30,8 @@ struct ObjectEntry {
 };
 
 struct ObjectTableOptions {
-  int anchors = 32;  // K; anchors.json is used when it has K, else recomputed
+  int anchors = 32;                // K: must be anchors.json's K when the models folder has one ...
+  bool recompute_anchors = false;  // ... unless set: farthest-point anchors with this K (ablations)
   ResidualNorm residual_norm = ResidualNorm::kExtent;
   int pm_points = 3000;       // model points of the rotation loss (fewer if the model has)
   int continuous_steps = 36;  // discretisation of a continuous symmetry

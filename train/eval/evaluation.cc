@@ -81,20 +81,10 @@ void fill_missing(TargetEval& t, size_t taus) {
   t.vsd.assign(taus, 1.0);  // BOP: a missing estimate has VSD error 1 at every tau
 }
 
-}  // namespace
-
-EvalResult evaluate(PoseEstimator& estimator, const EvalOptions& options) {
-  const fs::path split_dir = normalised_split(options.split);
-  const fs::path models =
-      options.models.empty() ? split_dir.parent_path() / "models" : options.models;
-  EvalResult result;
-  result.method = estimator.name();
-  result.dataset = split_dir.parent_path().filename().string();
-  result.split = split_dir.filename().string();
-  for (int i = 1; i <= 10; ++i) result.vsd_taus.push_back(0.05 * i);  // BOP19, x diameter
-
-  const ObjectDb db = ObjectDb::load(models);
-  const std::set<int> known(estimator.obj_ids().begin(), estimator.obj_ids().end());
+// The metric data of every object of the estimator (its points, symmetries and facts, which also
+// go to result.objects), from the models folder.
+std::map<int, ObjectMetricsData> object_metrics(const ObjectDb& db, const PoseEstimator& estimator,
+                                                const fs::path& models, EvalResult& result) {
   std::map<int, ObjectMetricsData> metric_data;
   for (const int obj_id : estimator.obj_ids()) {
     if (!db.contains(obj_id))
@@ -110,10 +100,11 @@ EvalResult evaluate(PoseEstimator& estimator, const EvalOptions& options) {
     m.facts.symmetric = metrics::is_symmetric(model.info);
     result.objects[obj_id] = m.facts;
   }
-  const LabelRenderer renderer(db);
+  return metric_data;
+}
 
-  // The split's images in (scene, image) order.
-  std::map<int, SceneData> scenes;
+// The split's scenes (read once, kept in `scenes`) and its images in (scene, image) order.
+std::vector<ImageRef> index_split(const fs::path& split_dir, std::map<int, SceneData>& scenes) {
   const std::vector<int> scene_ids = list_scene_ids(split_dir);
   if (scene_ids.empty())
     throw_input_error(split_dir.string(), "", "scene folders {scene_id:06d}", "none");
@@ -138,17 +129,136 @@ EvalResult evaluate(PoseEstimator& estimator, const EvalOptions& options) {
       images.push_back({scene_id, im_id, &s.camera.at(im_id), &gt, &info->second, s.paths});
     }
   }
+  return images;
+}
+
+using DetectionsByImage = std::map<std::pair<int, int>, std::vector<report::Detection>>;
+
+// The detections of known objects by (scene, image); empty without a detections file.
+DetectionsByImage detections_by_image(const EvalOptions& options, const std::set<int>& known) {
+  DetectionsByImage detections;
+  if (options.detections.empty()) return detections;
+  for (const auto& d :
+       report::select_detections(report::read_detections(options.detections), options.top1))
+    if (known.count(d.obj_id)) detections[{d.scene_id, d.im_id}].push_back(d);
+  return detections;
+}
+
+// The instances of an image that are evaluated: known objects visible enough.
+std::vector<TargetEval> image_targets(const ImageRef& ref, const std::set<int>& known,
+                                      double visib_fract_min) {
+  std::vector<TargetEval> targets;
+  for (size_t g = 0; g < ref.gt->size(); ++g) {
+    const GtInstance& gt = (*ref.gt)[g];
+    const GtInfo& info = (*ref.info)[g];
+    if (!known.count(gt.obj_id) || info.visib_fract < visib_fract_min) continue;
+    TargetEval t;
+    t.scene_id = ref.scene_id;
+    t.im_id = ref.im_id;
+    t.gt_index = static_cast<int>(g);
+    t.obj_id = gt.obj_id;
+    t.visib_fract = info.visib_fract;
+    t.gt = gt.cam_from_obj;
+    targets.push_back(t);
+  }
+  return targets;
+}
+
+// What the estimator is asked: the targets' visible boxes, or this image's detections.
+std::vector<PoseRequest> pose_requests(const ImageRef& ref, const std::vector<TargetEval>& targets,
+                                       const DetectionsByImage& detections, bool use_detections) {
+  std::vector<PoseRequest> requests;
+  if (!use_detections) {
+    for (const TargetEval& t : targets) {
+      const GtInfo& info = (*ref.info)[t.gt_index];
+      PoseRequest r;
+      r.obj_id = t.obj_id;
+      for (int c = 0; c < 4; ++c) r.bbox_xywh[c] = info.bbox_visib[c];
+      requests.push_back(r);
+    }
+    return requests;
+  }
+  const auto it = detections.find({ref.scene_id, ref.im_id});
+  if (it != detections.end())
+    for (const auto& d : it->second) requests.push_back({d.obj_id, d.bbox_xywh, d.score});
+  return requests;
+}
+
+// The estimate of each target (-1: none). Boxes of the targets: the i-th estimate. Detections:
+// in decreasing score, each estimate takes the free target of its object with the lowest
+// ADD(-S).
+std::vector<int> assign_estimates(const std::vector<TargetEval>& targets,
+                                  const std::vector<PoseResult>& estimates,
+                                  const std::map<int, ObjectMetricsData>& metric_data,
+                                  bool use_detections) {
+  std::vector<int> estimate_of(targets.size(), -1);
+  if (!use_detections) {
+    for (size_t i = 0; i < targets.size(); ++i) estimate_of[i] = static_cast<int>(i);
+    return estimate_of;
+  }
+  std::vector<size_t> order(estimates.size());
+  for (size_t i = 0; i < order.size(); ++i) order[i] = i;
+  std::stable_sort(order.begin(), order.end(),
+                   [&](size_t a, size_t b) { return estimates[a].score > estimates[b].score; });
+  for (const size_t e : order) {
+    const ObjectMetricsData& m = metric_data.at(estimates[e].obj_id);
+    int best = -1;
+    double best_error = kInf;
+    for (size_t i = 0; i < targets.size(); ++i) {
+      if (estimate_of[i] >= 0 || targets[i].obj_id != estimates[e].obj_id) continue;
+      const Pose& est = estimates[e].cam_from_obj;
+      const double error = m.facts.symmetric ? m.points->adds(est, targets[i].gt)
+                                             : m.points->add(est, targets[i].gt);
+      if (best < 0 || error < best_error) {
+        best = static_cast<int>(i);
+        best_error = error;
+      }
+    }
+    if (best >= 0) estimate_of[best] = static_cast<int>(e);
+  }
+  return estimate_of;
+}
+
+// An overlay of the image: ground truth in blue, the estimates found in green.
+void add_overlay(const ImageRef& ref, const RgbdImage& image, const LabelRenderer& renderer,
+                 const std::vector<TargetEval>& targets, EvalResult& result) {
+  std::vector<report::OutlinePose> predicted, truth;
+  for (const TargetEval& t : targets) {
+    truth.push_back({t.obj_id, t.gt, cv::Scalar(255, 80, 0)});
+    if (t.found) predicted.push_back({t.obj_id, t.est, cv::Scalar(0, 220, 0)});
+  }
+  result.overlays.push_back(
+      report::draw_prediction_overlay(image.bgr, renderer, image.k, predicted, truth));
+  result.overlay_captions.push_back("scene " + std::to_string(ref.scene_id) + " image " +
+                                    std::to_string(ref.im_id));
+}
+
+}  // namespace
+
+EvalResult evaluate(PoseEstimator& estimator, const EvalOptions& options) {
+  const fs::path split_dir = normalised_split(options.split);
+  const fs::path models =
+      options.models.empty() ? split_dir.parent_path() / "models" : options.models;
+  EvalResult result;
+  result.method = estimator.name();
+  result.dataset = split_dir.parent_path().filename().string();
+  result.split = split_dir.filename().string();
+  for (int i = 1; i <= 10; ++i) result.vsd_taus.push_back(0.05 * i);  // BOP19, x diameter
+
+  const ObjectDb db = ObjectDb::load(models);
+  const std::set<int> known(estimator.obj_ids().begin(), estimator.obj_ids().end());
+  const std::map<int, ObjectMetricsData> metric_data =
+      object_metrics(db, estimator, models, result);
+  const LabelRenderer renderer(db);
+
+  std::map<int, SceneData> scenes;
+  std::vector<ImageRef> images = index_split(split_dir, scenes);
   if (options.max_images > 0 && static_cast<int>(images.size()) > options.max_images)
     images.resize(options.max_images);
   result.images = static_cast<int>(images.size());
   if (!images.empty()) result.image_width = images.front().camera->intrinsics.width;
-
-  // Detections by (scene, image).
-  std::map<std::pair<int, int>, std::vector<report::Detection>> detections;
-  if (!options.detections.empty())
-    for (const auto& d :
-         report::select_detections(report::read_detections(options.detections), options.top1))
-      if (known.count(d.obj_id)) detections[{d.scene_id, d.im_id}].push_back(d);
+  const bool use_detections = !options.detections.empty();
+  const DetectionsByImage detections = detections_by_image(options, known);
 
   // Images drawn as overlays: evenly spread over the images.
   std::set<size_t> overlay_at;
@@ -160,40 +270,9 @@ EvalResult evaluate(PoseEstimator& estimator, const EvalOptions& options) {
   for (size_t image_index = 0; image_index < images.size(); ++image_index) {
     const ImageRef& ref = images[image_index];
     const RgbdImage image = read_bop_rgbd(ref.paths, ref.im_id, *ref.camera);
-    const Intrinsics& k = image.k;
-
-    // Targets of this image.
-    std::vector<TargetEval> targets;
-    for (size_t g = 0; g < ref.gt->size(); ++g) {
-      const GtInstance& gt = (*ref.gt)[g];
-      const GtInfo& info = (*ref.info)[g];
-      if (!known.count(gt.obj_id) || info.visib_fract < options.visib_fract_min) continue;
-      TargetEval t;
-      t.scene_id = ref.scene_id;
-      t.im_id = ref.im_id;
-      t.gt_index = static_cast<int>(g);
-      t.obj_id = gt.obj_id;
-      t.visib_fract = info.visib_fract;
-      t.gt = gt.cam_from_obj;
-      targets.push_back(t);
-    }
-
-    // Requests: the targets' visible boxes, or this image's detections.
-    std::vector<PoseRequest> requests;
-    if (options.detections.empty()) {
-      for (const TargetEval& t : targets) {
-        const GtInfo& info = (*ref.info)[t.gt_index];
-        PoseRequest r;
-        r.obj_id = t.obj_id;
-        for (int c = 0; c < 4; ++c) r.bbox_xywh[c] = info.bbox_visib[c];
-        requests.push_back(r);
-      }
-    } else {
-      const auto it = detections.find({ref.scene_id, ref.im_id});
-      if (it != detections.end())
-        for (const auto& d : it->second) requests.push_back({d.obj_id, d.bbox_xywh, d.score});
-    }
-    const std::vector<PoseResult> estimates = estimator.estimate(image, requests);
+    std::vector<TargetEval> targets = image_targets(ref, known, options.visib_fract_min);
+    const std::vector<PoseResult> estimates =
+        estimator.estimate(image, pose_requests(ref, targets, detections, use_detections));
     double image_seconds = 0;
     for (const PoseResult& e : estimates) image_seconds += e.time_s;
     result.estimator_seconds += image_seconds;
@@ -202,33 +281,8 @@ EvalResult evaluate(PoseEstimator& estimator, const EvalOptions& options) {
       result.estimates.push_back(
           {ref.scene_id, ref.im_id, e.obj_id, e.score, e.cam_from_obj, image_seconds});
 
-    // Assignment of estimates to targets.
-    std::vector<int> estimate_of(targets.size(), -1);
-    if (options.detections.empty()) {
-      for (size_t i = 0; i < targets.size(); ++i) estimate_of[i] = static_cast<int>(i);
-    } else {
-      std::vector<size_t> order(estimates.size());
-      for (size_t i = 0; i < order.size(); ++i) order[i] = i;
-      std::stable_sort(order.begin(), order.end(),
-                       [&](size_t a, size_t b) { return estimates[a].score > estimates[b].score; });
-      for (const size_t e : order) {
-        const ObjectMetricsData& m = metric_data.at(estimates[e].obj_id);
-        int best = -1;
-        double best_error = kInf;
-        for (size_t i = 0; i < targets.size(); ++i) {
-          if (estimate_of[i] >= 0 || targets[i].obj_id != estimates[e].obj_id) continue;
-          const Pose& est = estimates[e].cam_from_obj;
-          const double error = m.facts.symmetric ? m.points->adds(est, targets[i].gt)
-                                                 : m.points->add(est, targets[i].gt);
-          if (best < 0 || error < best_error) {
-            best = static_cast<int>(i);
-            best_error = error;
-          }
-        }
-        if (best >= 0) estimate_of[best] = static_cast<int>(e);
-      }
-    }
-
+    const std::vector<int> estimate_of =
+        assign_estimates(targets, estimates, metric_data, use_detections);
     std::vector<float> depth_test(image.depth_mm.begin<float>(), image.depth_mm.end<float>());
     for (size_t i = 0; i < targets.size(); ++i) {
       TargetEval& t = targets[i];
@@ -239,27 +293,15 @@ EvalResult evaluate(PoseEstimator& estimator, const EvalOptions& options) {
       const PoseResult& e = estimates[estimate_of[i]];
       const ObjectMetricsData& m = metric_data.at(t.obj_id);
       t.score = e.score;
-      fill_errors(t, e.cam_from_obj, m, k);
+      fill_errors(t, e.cam_from_obj, m, image.k);
       if (options.vsd) {
         metrics::VsdOptions vsd_options;
         vsd_options.taus = result.vsd_taus;
-        t.vsd = metrics::vsd(renderer, t.obj_id, e.cam_from_obj, t.gt, depth_test, k,
+        t.vsd = metrics::vsd(renderer, t.obj_id, e.cam_from_obj, t.gt, depth_test, image.k,
                              m.facts.diameter_mm, vsd_options);
       }
     }
-
-    if (overlay_at.count(image_index)) {
-      std::vector<report::OutlinePose> predicted, truth;
-      for (size_t i = 0; i < targets.size(); ++i) {
-        truth.push_back({targets[i].obj_id, targets[i].gt, cv::Scalar(255, 80, 0)});
-        if (targets[i].found)
-          predicted.push_back({targets[i].obj_id, targets[i].est, cv::Scalar(0, 220, 0)});
-      }
-      result.overlays.push_back(
-          report::draw_prediction_overlay(image.bgr, renderer, k, predicted, truth));
-      result.overlay_captions.push_back("scene " + std::to_string(ref.scene_id) + " image " +
-                                        std::to_string(ref.im_id));
-    }
+    if (overlay_at.count(image_index)) add_overlay(ref, image, renderer, targets, result);
     for (TargetEval& t : targets) result.targets.push_back(std::move(t));
     if (progress) progress->advance();
   }

@@ -2,58 +2,18 @@
 
 #include <yaml-cpp/yaml.h>
 
-#include <set>
+#include <limits>
 
 #include "render/util/atomic_file.h"
 #include "render/util/error.h"
+#include "render/util/yaml_reader.h"
 
 namespace rdpn::train {
 namespace {
 
-// One mapping of the file: typed reads, then finish() rejects keys nobody read.
-class Section {
- public:
-  Section(const YAML::Node& node, std::string where, std::string prefix)
-      : node_(node), where_(std::move(where)), prefix_(std::move(prefix)) {
-    if (node_ && !node_.IsMap())
-      throw_input_error(where_, prefix_, "a mapping", "another YAML node");
-  }
+using yaml::Section;
 
-  template <typename T>
-  void get(const std::string& key, T& value) {
-    used_.insert(key);
-    if (!node_ || !node_[key]) return;
-    try {
-      value = node_[key].as<T>();
-    } catch (const YAML::Exception&) {
-      throw_input_error(where_, prefix_ + "." + key, type_name<T>(), YAML::Dump(node_[key]));
-    }
-  }
-
-  const std::string& prefix() const { return prefix_; }
-
-  void finish() const {
-    if (!node_) return;
-    for (const auto& item : node_) {
-      const std::string key = item.first.as<std::string>();
-      if (!used_.count(key)) throw_input_error(where_, prefix_ + "." + key, "a known key", key);
-    }
-  }
-
- private:
-  template <typename T>
-  static std::string type_name() {
-    if constexpr (std::is_same_v<T, bool>) return "true or false";
-    if constexpr (std::is_integral_v<T>) return "an integer";
-    if constexpr (std::is_floating_point_v<T>) return "a number";
-    if constexpr (std::is_same_v<T, std::string>) return "a string";
-    return "a list";
-  }
-  YAML::Node node_;
-  std::string where_, prefix_;
-  std::set<std::string> used_;
-};
-
+// --set section.key=value: the value (YAML syntax) replaces or adds that key in the tree.
 void apply_override(YAML::Node& root, const std::string& text, const std::string& where) {
   const size_t equals = text.find('=');
   if (equals == std::string::npos || equals == 0)
@@ -82,17 +42,12 @@ void apply_override(YAML::Node& root, const std::string& text, const std::string
   }
 }
 
-template <typename T>
-void require(bool ok, const std::string& where, const std::string& key, const std::string& expected,
-             const T& found) {
-  if (!ok) throw_input_error(where, key, expected, std::to_string(found));
-}
-
 }  // namespace
 
 ObjectTableOptions TrainConfig::object_table_options() const {
   ObjectTableOptions o;
   o.anchors = model.anchors;
+  o.recompute_anchors = recompute_anchors;
   o.residual_norm = residual_norm;
   o.pm_points = pm_points;
   o.continuous_steps = continuous_steps;
@@ -112,191 +67,174 @@ SampleOptions TrainConfig::sample_options() const {
 
 namespace {
 
-// A two-valued option spelled as one of two words.
-void get_choice(Section& section, const std::string& key, const char* yes, const char* no,
-                bool& value, const std::string& where) {
-  std::string text = value ? yes : no;
-  section.get(key, text);
-  if (text != yes && text != no)
-    throw_input_error(where, section.prefix() + "." + key, std::string(yes) + " or " + no, text);
-  value = text == yes;
+constexpr int kIntMax = std::numeric_limits<int>::max();
+constexpr int64_t kInt64Max = std::numeric_limits<int64_t>::max();
+
+void read_data(Section s, DataConfig& d) {
+  s.get("splits", d.splits);
+  s.get("models", d.models);
+  s.get("visib_fract_min", d.visib_fract_min, 0, 1);
+  s.get("obj_ids", d.obj_ids, 1, 999999);
+  s.get_choice("labels", d.labels, {"auto", "files", "render"});
+  s.get("cache_frames", d.cache_frames, 1, 100000);
+  s.get("max_instances", d.max_instances, 0, kIntMax);
+  s.finish();
+}
+
+void read_augment(Section s, AugmentOptions& a) {
+  s.get("enabled", a.enabled);
+  s.get("colour_prob", a.colour_prob, 0, 1);
+  s.get("brightness", a.brightness, 0, 1);
+  s.get("contrast", a.contrast, 0, 1);
+  s.get("saturation", a.saturation, 0, 1);
+  s.get("hue", a.hue, 0, 0.5);
+  s.get("blur_prob", a.blur_prob, 0, 1);
+  s.get("noise_sigma", a.noise_sigma, 0, 255);
+  s.get("depth_noise_mm", a.depth_noise_mm, 0, 1e4);
+  s.get("depth_dropout", a.depth_dropout, 0, 1);
+  s.get("background_prob", a.background_prob, 0, 1);
+  s.finish();
+}
+
+void read_zoom(Section s, ZoomInOptions& z) {
+  s.get("scale_jitter", z.scale_jitter);
+  s.get("shift_jitter", z.shift_jitter);
+  s.get("pad_scale", z.pad_scale);
+  s.finish();
+}
+
+void read_model(Section s, TrainConfig& c) {
+  const std::string& where = s.context().file;
+  s.get("preset", c.preset);
+  NetOptions& m = c.model;
+  m = NetOptions::preset(c.preset);
+  s.get("input_size", m.input_size);
+  s.get("backbone_depth", m.backbone_depth);
+  s.get("backbone_width", m.backbone_width);
+  s.get("anchors", m.anchors);
+  s.get("recompute_anchors", c.recompute_anchors);
+  s.get_choice("coordinates", "residual", "plain", m.residual);
+  s.get_choice("intrinsics", "crop", "org", m.k_crop);
+  std::string correspondences = to_string(m.correspondences);
+  s.get("correspondences", correspondences);
+  m.correspondences = parse_correspondences(correspondences, where + ": model.correspondences");
+  s.get("mask_attention", m.mask_attention);
+  s.get("region_attention", m.region_attention);
+  s.get("fuse_rgb_channels", m.fuse_rgb_channels);
+  s.get("fuse_channels", m.fuse_channels);
+  s.get("decoder_channels", m.decoder_channels);
+  s.get("decoder_conv_pairs", m.decoder_conv_pairs);
+  s.get("pose_channels", m.pose_channels);
+  s.get("pose_groups", m.pose_groups);
+  s.get("pose_fc", m.pose_fc);
+  s.get_choice("head_activation", "relu", "leaky_relu", m.head_relu);
+  s.get_choice("head_init", "normal", "default", m.head_normal_init);
+  s.get_choice("xyz_input", "zoom", "absolute", c.xyz_zoom);
+  std::string residual_norm = to_string(c.residual_norm);
+  s.get("residual_norm", residual_norm);
+  c.residual_norm = parse_residual_norm(residual_norm, where + ": model.residual_norm");
+  s.get("xyz_scale_mm", c.xyz_scale_mm, 1e-6, 1e9);
+  s.finish();
+  m.validate(where);
+}
+
+void read_loss(Section s, TrainConfig& c) {
+  LossWeights& w = c.loss;
+  for (auto [key, weight] : {std::pair{"mask", &w.mask},
+                             {"region", &w.region},
+                             {"coord", &w.coord},
+                             {"rot", &w.rot},
+                             {"centroid", &w.centroid},
+                             {"z", &w.z}}) {
+    s.get(key, *weight, 0, 1e6);
+  }
+  s.get("pm_points", c.pm_points, 1, 1000000);
+  s.get("continuous_steps", c.continuous_steps, 1, 1000000);
+  s.get_choice("rot_reduction", "sum_xyz", "mean", c.loss.rot_sum_xyz);
+  s.finish();
+}
+
+void read_optim(Section s, OptimizerOptions& o, ScheduleOptions& schedule) {
+  std::string name = to_string(o.kind);
+  s.get("name", name);
+  o.kind = parse_optimizer_kind(name, s.context().file + ": optim.name");
+  s.get("lr", o.lr, std::numeric_limits<double>::min(), 1e6);
+  s.get("beta1", o.beta1, 0, 1);
+  s.get("beta2", o.beta2, 0, 1);
+  s.get("eps", o.eps, 0, 1);
+  s.get("weight_decay", o.weight_decay, 0, 1e6);
+  s.get("lookahead_k", o.lookahead_k, 1, kIntMax);
+  s.get("lookahead_alpha", o.lookahead_alpha, 0, 1);
+  s.get("gradient_centralisation", o.gradient_centralisation);
+  s.get("warmup_steps", schedule.warmup_steps, 0, kInt64Max);
+  s.get("warmup_factor", schedule.warmup_factor, 0, 1);
+  s.get("anneal_point", schedule.anneal_point, 0, 1);
+  s.get("min_factor", schedule.min_factor, 0, 1);
+  s.finish();
+}
+
+void read_head(Section s, HeadPhaseConfig& h) {
+  s.get("steps", h.steps, 0, kInt64Max);
+  s.get("batch_size", h.batch_size, 1, 1000000);
+  s.get("lr", h.lr, std::numeric_limits<double>::min(), 1e6);
+  s.get("warmup_steps", h.warmup_steps, 0, kInt64Max);
+  s.get_choice("poses", "random", "dataset", h.random_rotations);
+  s.get("freeze", h.freeze);
+  s.get("corrupt", h.maps.enabled);
+  s.get("coord_noise", h.maps.coord_noise);
+  s.get("region_flip", h.maps.region_flip);
+  s.get("outliers", h.maps.outliers);
+  s.get("mask_holes", h.maps.mask_holes, 0, kIntMax);
+  s.get("mask_morph", h.maps.mask_morph);
+  s.get("confidence_min", h.maps.confidence_min);
+  s.get("confidence_max", h.maps.confidence_max);
+  s.get("xyz_noise", h.maps.xyz_noise);
+  s.finish();
+  if (h.maps.confidence_max < h.maps.confidence_min) {
+    yaml::fail(s.context(), "head.confidence_max", s.node()["confidence_max"],
+               ">= head.confidence_min (" + yaml::format_number(h.maps.confidence_min) + ")");
+  }
+}
+
+void read_run(Section s, RunConfig& r, int64_t head_steps) {
+  s.get("steps", r.steps, 0, kInt64Max);
+  s.get("batch_size", r.batch_size, 1, 1000000);
+  s.get("seed", r.seed);
+  s.get("threads", r.threads, 1, 4096);
+  s.get("interop_threads", r.interop_threads, 1, 4096);
+  s.get("loader_threads", r.loader_threads, 0, 4096);
+  s.get("prefetch", r.prefetch, 1, 4096);
+  s.get("checkpoint_every", r.checkpoint_every, 1, kInt64Max);
+  s.get("log_every", r.log_every, 1, kInt64Max);
+  s.get("out", r.out);
+  s.get_choice("device", r.device, {"cpu", "cuda"});
+  s.finish();
+  if (r.steps + head_steps < 1) {
+    yaml::fail(s.context(), "train.steps", s.node()["steps"], ">= 1 (or head.steps >= 1)");
+  }
 }
 
 }  // namespace
 
 TrainConfig parse_config(const std::string& yaml_text, const std::string& where,
                          const std::vector<std::string>& overrides) {
-  YAML::Node root;
-  try {
-    root = YAML::Load(yaml_text);
-  } catch (const YAML::Exception& e) {
-    throw_input_error(where, "", "valid YAML", e.what());
-  }
+  const yaml::Context ctx{where, {}};
+  YAML::Node root = yaml::parse(ctx, yaml_text);
   if (!root || root.IsNull()) root = YAML::Node(YAML::NodeType::Map);
   for (const auto& text : overrides) apply_override(root, text, where);
-  if (!root.IsMap()) throw_input_error(where, "", "a mapping of sections", "another YAML node");
-  for (const auto& item : root) {
-    const std::string key = item.first.as<std::string>();
-    static const std::set<std::string> kSections{"data", "augment", "zoom", "model",
-                                                 "loss", "optim",   "head", "train"};
-    if (!kSections.count(key))
-      throw_input_error(where, key, "one of data, augment, zoom, model, loss, optim, head, train",
-                        key);
-  }
+  if (!root.IsMap()) yaml::fail(ctx, "", root, "a mapping of sections");
+  yaml::check_map(ctx, "", root,
+                  {"data", "augment", "zoom", "model", "loss", "optim", "head", "train"});
+  const YAML::Node& sections = root;
   TrainConfig c;
-
-  Section data(root["data"], where, "data");
-  data.get("splits", c.data.splits);
-  data.get("models", c.data.models);
-  data.get("visib_fract_min", c.data.visib_fract_min);
-  data.get("obj_ids", c.data.obj_ids);
-  data.get("labels", c.data.labels);
-  data.get("cache_frames", c.data.cache_frames);
-  data.get("max_instances", c.data.max_instances);
-  data.finish();
-  if (c.data.labels != "auto" && c.data.labels != "files" && c.data.labels != "render")
-    throw_input_error(where, "data.labels", "auto, files or render", c.data.labels);
-
-  Section augment(root["augment"], where, "augment");
-  AugmentOptions& a = c.augment;
-  augment.get("enabled", a.enabled);
-  augment.get("colour_prob", a.colour_prob);
-  augment.get("brightness", a.brightness);
-  augment.get("contrast", a.contrast);
-  augment.get("saturation", a.saturation);
-  augment.get("hue", a.hue);
-  augment.get("blur_prob", a.blur_prob);
-  augment.get("noise_sigma", a.noise_sigma);
-  augment.get("depth_noise_mm", a.depth_noise_mm);
-  augment.get("depth_dropout", a.depth_dropout);
-  augment.get("background_prob", a.background_prob);
-  augment.finish();
-
-  Section zoom(root["zoom"], where, "zoom");
-  zoom.get("scale_jitter", c.zoom.scale_jitter);
-  zoom.get("shift_jitter", c.zoom.shift_jitter);
-  zoom.get("pad_scale", c.zoom.pad_scale);
-  zoom.finish();
-
-  Section model(root["model"], where, "model");
-  model.get("preset", c.preset);
-  NetOptions& m = c.model;
-  m = NetOptions::preset(c.preset);
-  model.get("input_size", m.input_size);
-  model.get("backbone_depth", m.backbone_depth);
-  model.get("backbone_width", m.backbone_width);
-  model.get("anchors", m.anchors);
-  get_choice(model, "coordinates", "residual", "plain", m.residual, where);
-  get_choice(model, "intrinsics", "crop", "org", m.k_crop, where);
-  std::string correspondences = to_string(m.correspondences);
-  model.get("correspondences", correspondences);
-  m.correspondences = parse_correspondences(correspondences, where + ": model.correspondences");
-  model.get("mask_attention", m.mask_attention);
-  model.get("region_attention", m.region_attention);
-  model.get("fuse_rgb_channels", m.fuse_rgb_channels);
-  model.get("fuse_channels", m.fuse_channels);
-  model.get("decoder_channels", m.decoder_channels);
-  model.get("decoder_conv_pairs", m.decoder_conv_pairs);
-  model.get("pose_channels", m.pose_channels);
-  model.get("pose_groups", m.pose_groups);
-  model.get("pose_fc", m.pose_fc);
-  get_choice(model, "head_activation", "relu", "leaky_relu", m.head_relu, where);
-  get_choice(model, "head_init", "normal", "default", m.head_normal_init, where);
-  get_choice(model, "xyz_input", "zoom", "absolute", c.xyz_zoom, where);
-  std::string residual_norm = to_string(c.residual_norm);
-  model.get("residual_norm", residual_norm);
-  c.residual_norm = parse_residual_norm(residual_norm, where + ": model.residual_norm");
-  model.get("xyz_scale_mm", c.xyz_scale_mm);
-  model.finish();
-  m.validate(where);
-
-  Section loss(root["loss"], where, "loss");
-  loss.get("mask", c.loss.mask);
-  loss.get("region", c.loss.region);
-  loss.get("coord", c.loss.coord);
-  loss.get("rot", c.loss.rot);
-  loss.get("centroid", c.loss.centroid);
-  loss.get("z", c.loss.z);
-  loss.get("pm_points", c.pm_points);
-  loss.get("continuous_steps", c.continuous_steps);
-  get_choice(loss, "rot_reduction", "sum_xyz", "mean", c.loss.rot_sum_xyz, where);
-  loss.finish();
-  require(c.pm_points >= 1, where, "loss.pm_points", ">= 1", c.pm_points);
-  require(c.continuous_steps >= 1, where, "loss.continuous_steps", ">= 1", c.continuous_steps);
-
-  Section optim(root["optim"], where, "optim");
-  std::string name = to_string(c.optim.kind);
-  optim.get("name", name);
-  c.optim.kind = parse_optimizer_kind(name, where + ": optim.name");
-  optim.get("lr", c.optim.lr);
-  optim.get("beta1", c.optim.beta1);
-  optim.get("beta2", c.optim.beta2);
-  optim.get("eps", c.optim.eps);
-  optim.get("weight_decay", c.optim.weight_decay);
-  optim.get("lookahead_k", c.optim.lookahead_k);
-  optim.get("lookahead_alpha", c.optim.lookahead_alpha);
-  optim.get("gradient_centralisation", c.optim.gradient_centralisation);
-  optim.get("warmup_steps", c.schedule.warmup_steps);
-  optim.get("warmup_factor", c.schedule.warmup_factor);
-  optim.get("anneal_point", c.schedule.anneal_point);
-  optim.get("min_factor", c.schedule.min_factor);
-  optim.finish();
-  require(c.optim.lr > 0, where, "optim.lr", "> 0", c.optim.lr);
-  require(c.optim.lookahead_k >= 1, where, "optim.lookahead_k", ">= 1", c.optim.lookahead_k);
-  require(c.schedule.warmup_steps >= 0, where, "optim.warmup_steps", ">= 0",
-          c.schedule.warmup_steps);
-
-  Section head(root["head"], where, "head");
-  HeadPhaseConfig& h = c.head;
-  head.get("steps", h.steps);
-  head.get("batch_size", h.batch_size);
-  head.get("lr", h.lr);
-  head.get("warmup_steps", h.warmup_steps);
-  get_choice(head, "poses", "random", "dataset", h.random_rotations, where);
-  head.get("freeze", h.freeze);
-  head.get("corrupt", h.maps.enabled);
-  head.get("coord_noise", h.maps.coord_noise);
-  head.get("region_flip", h.maps.region_flip);
-  head.get("outliers", h.maps.outliers);
-  head.get("mask_holes", h.maps.mask_holes);
-  head.get("mask_morph", h.maps.mask_morph);
-  head.get("confidence_min", h.maps.confidence_min);
-  head.get("confidence_max", h.maps.confidence_max);
-  head.get("xyz_noise", h.maps.xyz_noise);
-  head.finish();
-  require(h.steps >= 0, where, "head.steps", ">= 0", h.steps);
-  require(h.batch_size >= 1, where, "head.batch_size", ">= 1", h.batch_size);
-  require(h.lr > 0, where, "head.lr", "> 0", h.lr);
-  require(h.warmup_steps >= 0, where, "head.warmup_steps", ">= 0", h.warmup_steps);
-  require(h.maps.mask_holes >= 0, where, "head.mask_holes", ">= 0", h.maps.mask_holes);
-  require(h.maps.confidence_max >= h.maps.confidence_min, where, "head.confidence_max",
-          ">= head.confidence_min", h.maps.confidence_max);
-
-  Section run(root["train"], where, "train");
-  RunConfig& r = c.run;
-  run.get("steps", r.steps);
-  run.get("batch_size", r.batch_size);
-  run.get("seed", r.seed);
-  run.get("threads", r.threads);
-  run.get("interop_threads", r.interop_threads);
-  run.get("loader_threads", r.loader_threads);
-  run.get("prefetch", r.prefetch);
-  run.get("checkpoint_every", r.checkpoint_every);
-  run.get("log_every", r.log_every);
-  run.get("out", r.out);
-  run.get("device", r.device);
-  run.finish();
-  require(r.steps >= 0, where, "train.steps", ">= 0", r.steps);
-  require(r.steps + c.head.steps >= 1, where, "train.steps", ">= 1 (or head.steps >= 1)", r.steps);
-  require(r.batch_size >= 1, where, "train.batch_size", ">= 1", r.batch_size);
-  require(r.threads >= 1, where, "train.threads", ">= 1", r.threads);
-  require(r.interop_threads >= 1, where, "train.interop_threads", ">= 1", r.interop_threads);
-  require(r.loader_threads >= 0, where, "train.loader_threads", ">= 0", r.loader_threads);
-  require(r.prefetch >= 1, where, "train.prefetch", ">= 1", r.prefetch);
-  require(r.checkpoint_every >= 1, where, "train.checkpoint_every", ">= 1", r.checkpoint_every);
-  require(r.log_every >= 1, where, "train.log_every", ">= 1", r.log_every);
-  if (r.device != "cpu" && r.device != "cuda")
-    throw_input_error(where, "train.device", "cpu or cuda", r.device);
+  read_data(Section(ctx, sections["data"], "data"), c.data);
+  read_augment(Section(ctx, sections["augment"], "augment"), c.augment);
+  read_zoom(Section(ctx, sections["zoom"], "zoom"), c.zoom);
+  read_model(Section(ctx, sections["model"], "model"), c);
+  read_loss(Section(ctx, sections["loss"], "loss"), c);
+  read_optim(Section(ctx, sections["optim"], "optim"), c.optim, c.schedule);
+  read_head(Section(ctx, sections["head"], "head"), c.head);
+  read_run(Section(ctx, sections["train"], "train"), c.run, c.head.steps);
   return c;
 }
 
@@ -343,6 +281,7 @@ std::string config_to_yaml(const TrainConfig& c) {
   e << YAML::Key << "backbone_depth" << YAML::Value << m.backbone_depth;
   e << YAML::Key << "backbone_width" << YAML::Value << m.backbone_width;
   e << YAML::Key << "anchors" << YAML::Value << m.anchors;
+  e << YAML::Key << "recompute_anchors" << YAML::Value << c.recompute_anchors;
   e << YAML::Key << "coordinates" << YAML::Value << (m.residual ? "residual" : "plain");
   e << YAML::Key << "intrinsics" << YAML::Value << (m.k_crop ? "crop" : "org");
   e << YAML::Key << "correspondences" << YAML::Value << to_string(m.correspondences);

@@ -64,6 +64,7 @@ struct TrainConfig {
   ResidualNorm residual_norm = ResidualNorm::kExtent;
   double xyz_scale_mm = 1000.0;
   bool xyz_zoom = false;  // model.xyz_input: zoom (official: divided by n / side) or absolute
+  bool recompute_anchors = false;  // model.recompute_anchors: K other than anchors.json's
   LossWeights loss;
   int pm_points = 3000;
   int continuous_steps = 36;

@@ -185,158 +185,222 @@ torch::Device training_device(const RunConfig& run) {
 
 }  // namespace
 
-FitResult fit(const TrainConfig& config, const FitOptions& options) {
-  const RunConfig& run = config.run;
-  set_torch_threads(run.threads, run.interop_threads);
-  const torch::Device device = training_device(run);
-  const fs::path dir = run.out;
-  ensure_writable_directory(dir);
-  const fs::path checkpoint_file = dir / "checkpoint.pt";
+namespace {
 
-  Dataset dataset(config.data, config.object_table_options());
-  if (config.head.steps > 0 && config.head.random_rotations) dataset.enable_random_poses();
-  const SampleOptions sample_options = config.sample_options();
+// Throughput over the steps since the last log line.
+struct Interval {
+  Clock::time_point start = Clock::now();
+  double wait_seconds = 0;
+  int64_t steps = 0;
+};
 
-  torch::manual_seed(run.seed);
-  RdpnNet net(config.model);
-  net->to(device);
-  net->train();
-  const std::string config_yaml = config_to_yaml(config);
-  const std::vector<Phase> phases = phases_of(config);
-  const int64_t total_steps = phases.back().last;
-  const auto make_optimizer = [&](const Phase& phase) {
-    OptimizerOptions o = config.optim;
-    o.lr = phase.lr;
-    return std::make_unique<Optimizer>(phase_parameters(net, phase, config.head.freeze), o);
-  };
-
-  int64_t step = 0;  // updates done, both phases
-  std::vector<LogRow> log;
-  std::unique_ptr<Optimizer> optimizer;
-  if (options.resume) {
-    const CheckpointInfo info = read_checkpoint_info(checkpoint_file);
-    check_resumable(config, info, dataset.objects(), checkpoint_file);
-    step = info.step;
-    // The optimiser of the phase the checkpoint was written in (its last step's phase).
-    const Phase& saved =
-        *std::find_if(phases.begin(), phases.end(), [&](const Phase& p) { return step <= p.last; });
-    optimizer = make_optimizer(saved);
-    load_checkpoint(checkpoint_file, net, optimizer.get());
-    log = read_log(dir / "log.csv", step);
-  } else if (fs::exists(checkpoint_file)) {
-    throw_input_error(checkpoint_file.string(), "", "no checkpoint (use --resume to continue)",
-                      "an existing checkpoint");
+// One fit: the run folder, the data, the network and its optimiser, the step count and the log.
+// start() or resume() first, then run_phase() for each phase in order.
+class TrainingRun {
+ public:
+  TrainingRun(const TrainConfig& config, const FitOptions& options)
+      : config_(config),
+        options_(options),
+        device_(training_device(config.run)),
+        dir_(config.run.out),
+        checkpoint_file_(dir_ / "checkpoint.pt"),
+        dataset_(config.data, config.object_table_options()),
+        phases_(phases_of(config)) {
+    if (config.head.steps > 0 && config.head.random_rotations) dataset_.enable_random_poses();
+    torch::manual_seed(config.run.seed);
+    net_ = RdpnNet(config.model);
+    net_->to(device_);
+    net_->train();
+    const ObjectTable& objects = dataset_.objects();
+    neighbours_ = neighbour_anchors(objects);
+    info_.config_yaml = config_to_yaml(config);
+    info_.anchors_hash = objects.anchors_hash;
+    info_.models_hash = objects.models_hash;
+    for (const auto& entry : objects.entries) info_.obj_ids.push_back(entry.obj_id);
   }
-  write_file_atomic(dir / "config.yaml", config_yaml);
 
-  const ObjectTable& objects = dataset.objects();
-  const torch::Tensor neighbours = neighbour_anchors(objects);
-  CheckpointInfo info;
-  info.config_yaml = config_yaml;
-  info.anchors_hash = objects.anchors_hash;
-  info.models_hash = objects.models_hash;
-  for (const auto& entry : objects.entries) info.obj_ids.push_back(entry.obj_id);
-  const auto save = [&] {
-    info.step = step;
-    save_checkpoint(checkpoint_file, net, *optimizer, info);
-    write_log_and_plot(dir, log);
-  };
+  const std::vector<Phase>& phases() const { return phases_; }
+  int64_t step() const { return step_; }
+  const fs::path& checkpoint_file() const { return checkpoint_file_; }
 
-  FitResult result;
-  result.first_step = step + 1;
-  result.checkpoint = checkpoint_file;
-  const int64_t last =
-      options.stop_after >= 0 ? std::min(total_steps, step + options.stop_after) : total_steps;
-  const auto start = Clock::now();
-  double samples = 0, waited = 0;
-  for (const Phase& phase : phases) {
-    if (step >= phase.last || step >= last) continue;
-    if (step == phase.first || !optimizer) optimizer = make_optimizer(phase);
-    LoaderOptions loader_options;
-    loader_options.batch_size = phase.batch_size;
-    loader_options.threads = run.loader_threads;
-    loader_options.prefetch = run.prefetch;
-    loader_options.seed = phase.head ? seeds::head_phase_stream(run.seed) : run.seed;
-    loader_options.random_rotations = phase.head && config.head.random_rotations;
-    // The head phase reads no colour, and makes its own corruption (head_maps.h): no augmentation.
-    SampleOptions phase_samples = sample_options;
-    if (phase.head) phase_samples.augment.enabled = false;
-    Loader loader(dataset, phase_samples, config.model.residual, loader_options,
-                  step - phase.first);
-    auto interval_start = Clock::now();
-    double interval_wait = 0;
-    int64_t interval_steps = 0;
+  /// A new run: refuses a folder that holds a checkpoint.
+  void start() {
+    if (fs::exists(checkpoint_file_)) {
+      throw_input_error(checkpoint_file_.string(), "", "no checkpoint (use --resume to continue)",
+                        "an existing checkpoint");
+    }
+    write_file_atomic(dir_ / "config.yaml", info_.config_yaml);
+  }
+
+  /// Continues from the checkpoint: the same configuration (check_resumable), its step, network,
+  /// optimiser of the phase it was written in, and log.
+  void resume() {
+    const CheckpointInfo stored = read_checkpoint_info(checkpoint_file_);
+    check_resumable(config_, stored, dataset_.objects(), checkpoint_file_);
+    step_ = stored.step;
+    const Phase& saved = *std::find_if(phases_.begin(), phases_.end(),
+                                       [&](const Phase& p) { return step_ <= p.last; });
+    optimizer_ = make_optimizer(saved);
+    load_checkpoint(checkpoint_file_, net_, optimizer_.get());
+    log_ = read_log(dir_ / "log.csv", step_);
+    write_file_atomic(dir_ / "config.yaml", info_.config_yaml);
+  }
+
+  /// The updates of `phase` up to global step `last` (this run's end), with log lines and
+  /// checkpoints; appends each step's total loss to result.total_losses.
+  void run_phase(const Phase& phase, int64_t last, FitResult& result, double& samples,
+                 double& waited) {
+    if (step_ >= phase.last || step_ >= last) return;
+    if (step_ == phase.first || !optimizer_) optimizer_ = make_optimizer(phase);
+    Loader loader(dataset_, phase_samples(phase), config_.model.residual, loader_options(phase),
+                  step_ - phase.first);
+    Interval interval;
     const int64_t phase_last = std::min(phase.last, last);
     std::optional<Progress> bar;
-    if (options.progress) bar.emplace(phase.name, phase.last, "steps", step);
-    while (step < phase_last) {
+    if (options_.progress) bar.emplace(phase.name, phase.last, "steps", step_);
+    while (step_ < phase_last) {
       const double wait_before = loader.wait_seconds();
-      const Batch batch = loader.next().to(device);
-      interval_wait += loader.wait_seconds() - wait_before;
+      const Batch batch = loader.next().to(device_);
+      interval.wait_seconds += loader.wait_seconds() - wait_before;
       const double lr =
-          learning_rate(phase.lr, phase.schedule, step - phase.first, phase.last - phase.first);
-      optimizer->zero_grad();
-      LossTerms terms;
-      if (phase.head) {
-        const HeadMaps maps =
-            make_head_maps(batch.targets, batch.input, neighbours, config.model.residual,
-                           config.head.maps, run.seed, step);
-        NetOutput out;
-        net->predict_pose(maps.maps, maps.input, &out);
-        terms = pose_losses(out, batch.targets, objects, config.loss);
-      } else {
-        const NetOutput out = net->forward(batch.input);
-        terms = rdpn_losses(out, batch.targets, objects, config.loss);
-      }
+          learning_rate(phase.lr, phase.schedule, step_ - phase.first, phase.last - phase.first);
+      optimizer_->zero_grad();
+      const LossTerms terms = losses(phase, batch);
       const double total = terms.total.item<double>();
-      if (!std::isfinite(total)) {
-        std::ostringstream what;
-        for (const auto& [name, value] : terms.values()) what << name << " " << value << " ";
-        if (bar) bar->finish();
-        write_log_and_plot(dir, log);
-        throw Error(input_error(dir.string(), "step " + std::to_string(step + 1), "a finite loss",
-                                what.str()) +
-                    "; the run stopped, the last good checkpoint is " +
-                    (fs::exists(checkpoint_file)
-                         ? checkpoint_file.string() + " (step " +
-                               std::to_string(read_checkpoint_info(checkpoint_file).step) + ")"
-                         : std::string("none (no checkpoint was written yet)")));
-      }
+      if (!std::isfinite(total)) stop_on_non_finite(terms, bar);
       terms.total.backward();
-      optimizer->step(lr);
-      ++step;
-      ++interval_steps;
+      optimizer_->step(lr);
+      ++step_;
+      ++interval.steps;
       if (bar) bar->advance();
       samples += phase.batch_size;
       result.total_losses.push_back(total);
-
-      const bool log_now = step % run.log_every == 0 || step == phase_last;
-      if (log_now) {
-        const double seconds = std::chrono::duration<double>(Clock::now() - interval_start).count();
-        LogRow row;
-        row.step = step;
-        row.lr = lr;
-        for (const auto& [name, value] : terms.values()) row.losses[name] = value;
-        row.samples_per_second = interval_steps * phase.batch_size / std::max(seconds, 1e-9);
-        row.data_wait_share = interval_wait / std::max(seconds, 1e-9);
-        log.push_back(row);
-        if (bar) {
-          char status[64];
-          std::snprintf(status, sizeof(status), "loss %.4f, %.2f samples/s", total,
-                        row.samples_per_second);
-          bar->set_status(status);
-        }
-        interval_start = Clock::now();
-        interval_wait = 0;
-        interval_steps = 0;
+      if (step_ % config_.run.log_every == 0 || step_ == phase_last) {
+        log_line(phase, lr, terms, total, interval, bar);
       }
       // A checkpoint at every interval, at the end of this run and at the end of the head phase.
-      if (step % run.checkpoint_every == 0 || step == last || step == phase.last) save();
+      if (step_ % config_.run.checkpoint_every == 0 || step_ == last || step_ == phase.last) save();
     }
     waited += loader.wait_seconds();
   }
+
+ private:
+  std::unique_ptr<Optimizer> make_optimizer(const Phase& phase) {
+    OptimizerOptions o = config_.optim;
+    o.lr = phase.lr;
+    return std::make_unique<Optimizer>(phase_parameters(net_, phase, config_.head.freeze), o);
+  }
+
+  // The head phase reads no colour, and makes its own corruption (head_maps.h): no augmentation.
+  SampleOptions phase_samples(const Phase& phase) const {
+    SampleOptions samples = config_.sample_options();
+    if (phase.head) samples.augment.enabled = false;
+    return samples;
+  }
+
+  LoaderOptions loader_options(const Phase& phase) const {
+    LoaderOptions o;
+    o.batch_size = phase.batch_size;
+    o.threads = config_.run.loader_threads;
+    o.prefetch = config_.run.prefetch;
+    o.seed = phase.head ? seeds::head_phase_stream(config_.run.seed) : config_.run.seed;
+    o.random_rotations = phase.head && config_.head.random_rotations;
+    return o;
+  }
+
+  // The head phase: the pose losses of the head on the batch's corrupted exact maps. End to end:
+  // every loss of the whole network.
+  LossTerms losses(const Phase& phase, const Batch& batch) {
+    const ObjectTable& objects = dataset_.objects();
+    if (!phase.head) {
+      const NetOutput out = net_->forward(batch.input);
+      return rdpn_losses(out, batch.targets, objects, config_.loss);
+    }
+    const HeadMaps maps =
+        make_head_maps(batch.targets, batch.input, neighbours_, config_.model.residual,
+                       config_.head.maps, config_.run.seed, step_);
+    NetOutput out;
+    net_->predict_pose(maps.maps, maps.input, &out);
+    return pose_losses(out, batch.targets, objects, config_.loss);
+  }
+
+  [[noreturn]] void stop_on_non_finite(const LossTerms& terms, std::optional<Progress>& bar) {
+    std::ostringstream what;
+    for (const auto& [name, value] : terms.values()) what << name << " " << value << " ";
+    if (bar) bar->finish();
+    write_log_and_plot(dir_, log_);
+    throw Error(input_error(dir_.string(), "step " + std::to_string(step_ + 1), "a finite loss",
+                            what.str()) +
+                "; the run stopped, the last good checkpoint is " +
+                (fs::exists(checkpoint_file_)
+                     ? checkpoint_file_.string() + " (step " +
+                           std::to_string(read_checkpoint_info(checkpoint_file_).step) + ")"
+                     : std::string("none (no checkpoint was written yet)")));
+  }
+
+  void log_line(const Phase& phase, double lr, const LossTerms& terms, double total,
+                Interval& interval, std::optional<Progress>& bar) {
+    const double seconds = std::chrono::duration<double>(Clock::now() - interval.start).count();
+    LogRow row;
+    row.step = step_;
+    row.lr = lr;
+    for (const auto& [name, value] : terms.values()) row.losses[name] = value;
+    row.samples_per_second = interval.steps * phase.batch_size / std::max(seconds, 1e-9);
+    row.data_wait_share = interval.wait_seconds / std::max(seconds, 1e-9);
+    log_.push_back(row);
+    if (bar) {
+      char status[64];
+      std::snprintf(status, sizeof(status), "loss %.4f, %.2f samples/s", total,
+                    row.samples_per_second);
+      bar->set_status(status);
+    }
+    interval = Interval();
+  }
+
+  void save() {
+    info_.step = step_;
+    save_checkpoint(checkpoint_file_, net_, *optimizer_, info_);
+    write_log_and_plot(dir_, log_);
+  }
+
+  const TrainConfig& config_;
+  const FitOptions& options_;
+  const torch::Device device_;
+  const fs::path dir_;
+  const fs::path checkpoint_file_;
+  Dataset dataset_;
+  const std::vector<Phase> phases_;
+  RdpnNet net_{nullptr};
+  torch::Tensor neighbours_;
+  CheckpointInfo info_;
+  std::unique_ptr<Optimizer> optimizer_;
+  int64_t step_ = 0;  // updates done, both phases
+  std::vector<LogRow> log_;
+};
+
+}  // namespace
+
+FitResult fit(const TrainConfig& config, const FitOptions& options) {
+  set_torch_threads(config.run.threads, config.run.interop_threads);
+  ensure_writable_directory(config.run.out);
+  TrainingRun run(config, options);
+  if (options.resume) {
+    run.resume();
+  } else {
+    run.start();
+  }
+  FitResult result;
+  result.first_step = run.step() + 1;
+  result.checkpoint = run.checkpoint_file();
+  const int64_t total_steps = run.phases().back().last;
+  const int64_t last = options.stop_after >= 0
+                           ? std::min(total_steps, run.step() + options.stop_after)
+                           : total_steps;
+  const auto start = Clock::now();
+  double samples = 0, waited = 0;
+  for (const Phase& phase : run.phases()) run.run_phase(phase, last, result, samples, waited);
   const double seconds = std::chrono::duration<double>(Clock::now() - start).count();
-  result.last_step = step;
+  result.last_step = run.step();
   result.samples_per_second = samples / std::max(seconds, 1e-9);
   result.data_wait_share = waited / std::max(seconds, 1e-9);
   return result;

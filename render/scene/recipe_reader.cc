@@ -1,260 +1,36 @@
-#include "render/scene/recipe.h"
-
-#include <yaml-cpp/yaml.h>
+#include "render/scene/recipe_reader.h"
 
 #include <algorithm>
 #include <cmath>
-#include <functional>
-#include <limits>
-#include <set>
 
+#include "render/scene/camera_presets.h"
 #include "render/util/atomic_file.h"
 #include "render/util/error.h"
+#include "render/util/folder_name.h"
+#include "render/util/yaml_reader.h"
 
 namespace rdpn {
 namespace fs = std::filesystem;
 
-Intrinsics intrinsics_preset(const std::string& name, const std::string& where) {
-  if (name == "lm" || name == "lmo") return Intrinsics::lmo();  // the same Primesense camera
-  if (name == "ycbv") {
-    Intrinsics k;
-    k.fx = 1066.778;
-    k.fy = 1067.487;
-    k.cx = 312.9869;
-    k.cy = 241.3109;
-    k.width = 640;
-    k.height = 480;
-    return k;
-  }
-  throw_input_error(where, "",
-                    "an intrinsics preset (lm, lmo, ycbv) or a map {fx, fy, cx, cy, width, height}",
-                    "'" + name + "'");
-}
-
-Intrinsics resize_intrinsics(const Intrinsics& k, int width, int height) {
-  const double sx = static_cast<double>(width) / k.width;
-  const double sy = static_cast<double>(height) / k.height;
-  Intrinsics out = k;
-  out.fx = k.fx * sx;
-  out.fy = k.fy * sy;
-  out.cx = (k.cx + 0.5) * sx - 0.5;
-  out.cy = (k.cy + 0.5) * sy - 0.5;
-  out.width = width;
-  out.height = height;
-  return out;
-}
-
 namespace {
 
-// Where we are in the file: errors name the file, the key path and its line.
-struct Ctx {
-  std::string file;
-  fs::path base_dir;  // relative paths are resolved against it
-};
-
-std::string where(const std::string& path, const YAML::Node& node) {
-  const YAML::Mark mark = node.Mark();
-  if (mark.line < 0) return path;
-  return path + " (line " + std::to_string(mark.line + 1) + ")";
-}
-
-std::string describe(const YAML::Node& node) {
-  if (!node.IsDefined() || node.IsNull()) return "nothing";
-  if (node.IsScalar()) return "'" + node.Scalar() + "'";
-  if (node.IsSequence()) return "a list of " + std::to_string(node.size());
-  return "a map";
-}
-
-[[noreturn]] void fail(const Ctx& ctx, const std::string& path, const YAML::Node& node,
-                       const std::string& expected) {
-  throw_input_error(ctx.file, where(path, node), expected, describe(node));
-}
-
-std::string join(const std::string& parent, const std::string& key) {
-  return parent.empty() ? key : parent + "." + key;
-}
-
-size_t edit_distance(const std::string& a, const std::string& b) {
-  std::vector<size_t> row(b.size() + 1);
-  for (size_t j = 0; j <= b.size(); ++j) row[j] = j;
-  for (size_t i = 1; i <= a.size(); ++i) {
-    size_t diagonal = row[0];
-    row[0] = i;
-    for (size_t j = 1; j <= b.size(); ++j) {
-      const size_t above = row[j];
-      row[j] = std::min({row[j] + 1, row[j - 1] + 1, diagonal + (a[i - 1] != b[j - 1] ? 1 : 0)});
-      diagonal = above;
-    }
-  }
-  return row[b.size()];
-}
-
-/// Throws for a node that is not a map, and for any key not in `allowed` (naming the closest).
-void check_map(const Ctx& ctx, const std::string& path, const YAML::Node& node,
-               const std::vector<std::string>& allowed) {
-  if (!node.IsMap()) fail(ctx, path.empty() ? "recipe" : path, node, "a map of keys");
-  for (const auto& item : node) {
-    const std::string key = item.first.as<std::string>();
-    if (std::find(allowed.begin(), allowed.end(), key) != allowed.end()) continue;
-    std::string list, closest;
-    size_t best = std::numeric_limits<size_t>::max();
-    for (const std::string& name : allowed) {
-      list += (list.empty() ? "" : ", ") + name;
-      const size_t d = edit_distance(key, name);
-      if (d < best) best = d, closest = name;
-    }
-    std::string found = "unknown key '" + key + "'";
-    if (best <= 3) found += " (did you mean '" + closest + "'?)";
-    throw_input_error(ctx.file, where(join(path, key), item.first), "one of: " + list, found);
-  }
-}
-
-double as_number(const Ctx& ctx, const std::string& path, const YAML::Node& node) {
-  double value = 0;
-  if (!node.IsScalar() || !YAML::convert<double>::decode(node, value) || !std::isfinite(value)) {
-    fail(ctx, path, node, "a number");
-  }
-  return value;
-}
-
-long long as_integer(const Ctx& ctx, const std::string& path, const YAML::Node& node) {
-  long long value = 0;
-  if (!node.IsScalar() || !YAML::convert<long long>::decode(node, value)) {
-    fail(ctx, path, node, "an integer");
-  }
-  return value;
-}
-
-std::string fmt(double value) {
-  char buffer[32];
-  std::snprintf(buffer, sizeof(buffer), "%g", value);
-  return buffer;
-}
-
-// Optional keys: each reader leaves `out` untouched when the key is absent.
-
-void read_number(const Ctx& ctx, const std::string& parent, const YAML::Node& map,
-                 const std::string& key, double& out, double lo, double hi) {
-  const YAML::Node node = map[key];
-  if (!node) return;
-  const std::string path = join(parent, key);
-  const double value = as_number(ctx, path, node);
-  if (value < lo || value > hi) {
-    fail(ctx, path, node, "a number in [" + fmt(lo) + ", " + fmt(hi) + "]");
-  }
-  out = value;
-}
-
-void read_float(const Ctx& ctx, const std::string& parent, const YAML::Node& map,
-                const std::string& key, float& out, double lo, double hi) {
-  double value = out;
-  read_number(ctx, parent, map, key, value, lo, hi);
-  out = static_cast<float>(value);
-}
-
-void read_int(const Ctx& ctx, const std::string& parent, const YAML::Node& map,
-              const std::string& key, int& out, int lo, int hi) {
-  const YAML::Node node = map[key];
-  if (!node) return;
-  const std::string path = join(parent, key);
-  const long long value = as_integer(ctx, path, node);
-  if (value < lo || value > hi) {
-    fail(ctx, path, node, "an integer in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
-  }
-  out = static_cast<int>(value);
-}
-
-void read_bool(const Ctx& ctx, const std::string& parent, const YAML::Node& map,
-               const std::string& key, bool& out) {
-  const YAML::Node node = map[key];
-  if (!node) return;
-  bool value = false;
-  if (!node.IsScalar() || !YAML::convert<bool>::decode(node, value)) {
-    fail(ctx, join(parent, key), node, "true or false");
-  }
-  out = value;
-}
-
-std::string as_string(const Ctx& ctx, const std::string& path, const YAML::Node& node) {
-  if (!node.IsScalar()) fail(ctx, path, node, "a string");
-  return node.Scalar();
-}
-
-void read_choice(const Ctx& ctx, const std::string& parent, const YAML::Node& map,
-                 const std::string& key, std::string& out,
-                 const std::vector<std::string>& choices) {
-  const YAML::Node node = map[key];
-  if (!node) return;
-  const std::string path = join(parent, key);
-  const std::string value = node.IsScalar() ? node.Scalar() : std::string();
-  if (std::find(choices.begin(), choices.end(), value) == choices.end()) {
-    std::string list;
-    for (const std::string& c : choices) list += (list.empty() ? "" : ", ") + c;
-    fail(ctx, path, node, "one of " + list);
-  }
-  out = value;
-}
-
-fs::path resolve_path(const Ctx& ctx, const std::string& path, const YAML::Node& node) {
-  const fs::path value = as_string(ctx, path, node);
-  if (value.empty()) fail(ctx, path, node, "a path");
-  return value.is_absolute() ? value : (ctx.base_dir / value).lexically_normal();
-}
-
-/// [min, max] or one number; both within [lo, hi], min <= max.
-void read_range(const Ctx& ctx, const std::string& parent, const YAML::Node& map,
-                const std::string& key, Range& out, double lo, double hi) {
-  const YAML::Node node = map[key];
-  if (!node) return;
-  const std::string path = join(parent, key);
-  const std::string expected =
-      "a number or [min, max] with " + fmt(lo) + " <= min <= max <= " + fmt(hi);
-  Range range;
-  if (node.IsScalar()) {
-    range.min = range.max = as_number(ctx, path, node);
-  } else if (node.IsSequence() && node.size() == 2) {
-    range.min = as_number(ctx, path, node[0]);
-    range.max = as_number(ctx, path, node[1]);
-  } else {
-    fail(ctx, path, node, expected);
-  }
-  if (!(lo <= range.min && range.min <= range.max && range.max <= hi)) {
-    throw_input_error(ctx.file, where(path, node), expected,
-                      "[" + fmt(range.min) + ", " + fmt(range.max) + "]");
-  }
-  out = range;
-}
-
-void read_int_range(const Ctx& ctx, const std::string& parent, const YAML::Node& map,
-                    const std::string& key, IntRange& out, int lo, int hi) {
-  const YAML::Node node = map[key];
-  if (!node) return;
-  const std::string path = join(parent, key);
-  const std::string expected = "an integer or [min, max] with " + std::to_string(lo) +
-                               " <= min <= max <= " + std::to_string(hi);
-  long long a = 0, b = 0;
-  if (node.IsScalar()) {
-    a = b = as_integer(ctx, path, node);
-  } else if (node.IsSequence() && node.size() == 2) {
-    a = as_integer(ctx, path, node[0]);
-    b = as_integer(ctx, path, node[1]);
-  } else {
-    fail(ctx, path, node, expected);
-  }
-  if (!(lo <= a && a <= b && b <= hi)) {
-    throw_input_error(ctx.file, where(path, node), expected,
-                      "[" + std::to_string(a) + ", " + std::to_string(b) + "]");
-  }
-  out = {static_cast<int>(a), static_cast<int>(b)};
-}
-
-void read_float_range(const Ctx& ctx, const std::string& parent, const YAML::Node& map,
-                      const std::string& key, float& lo_out, float& hi_out, double lo, double hi) {
-  Range range{lo_out, hi_out};
-  read_range(ctx, parent, map, key, range, lo, hi);
-  lo_out = static_cast<float>(range.min);
-  hi_out = static_cast<float>(range.max);
-}
+using yaml::as_integer;
+using yaml::as_number;
+using yaml::as_string;
+using yaml::check_map;
+using yaml::fail;
+using yaml::join;
+using yaml::read_bool;
+using yaml::read_choice;
+using yaml::read_float;
+using yaml::read_float_range;
+using yaml::read_int;
+using yaml::read_int_range;
+using yaml::read_number;
+using yaml::read_range;
+using yaml::resolve_path;
+using yaml::where;
+using Ctx = yaml::Context;
 
 /// obj_ids: a list of positive integers, or "all" (empty).
 void read_obj_ids(const Ctx& ctx, const std::string& parent, const YAML::Node& map,
@@ -351,7 +127,7 @@ void read_physics(const Ctx& ctx, const std::string& path, const YAML::Node& nod
   read_number(ctx, path, node, "max_time_s", p.max_time_s, 0, 1000);
   if (p.max_time_s < p.min_time_s) {
     fail(ctx, path + ".max_time_s", node["max_time_s"] ? node["max_time_s"] : node,
-         "max_time_s >= min_time_s (" + fmt(p.min_time_s) + ")");
+         "max_time_s >= min_time_s (" + yaml::format_number(p.min_time_s) + ")");
   }
   read_number(ctx, path, node, "rest_linear_mm_s", p.rest_linear_mm_s, 0, 1e6);
   read_number(ctx, path, node, "rest_angular_deg_s", p.rest_angular_deg_s, 0, 1e6);
@@ -646,14 +422,10 @@ void read_sensor(const Ctx& ctx, const YAML::Node& node, Recipe& r) {
 
 Recipe parse_recipe(const std::string& yaml_text, const fs::path& file) {
   Ctx ctx{file.string(), file.parent_path()};
-  YAML::Node root;
-  try {
-    root = YAML::Load(yaml_text);
-  } catch (const YAML::Exception& error) {
-    throw_input_error(ctx.file, "", "valid YAML", error.what());
-  }
+  const YAML::Node root = yaml::parse(ctx, yaml_text);
   if (!root || root.IsNull())
     throw_input_error(ctx.file, "", "a recipe (a map of keys)", "an empty file");
+  if (!root.IsMap()) fail(ctx, "recipe", root, "a recipe (a map of keys)");
   check_map(ctx, "", root,
             {"seed", "split", "scenes", "views", "depth_scale", "anchors", "targets", "distractors",
              "placement", "camera", "materials", "lights", "render", "sensor"});
@@ -666,12 +438,8 @@ Recipe parse_recipe(const std::string& yaml_text, const fs::path& file) {
   }
   if (const YAML::Node split = root["split"]) {
     r.split = as_string(ctx, "split", split);
-    const bool plain =
-        !r.split.empty() && r.split[0] != '.' &&
-        std::all_of(r.split.begin(), r.split.end(), [](char c) {
-          return std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-' || c == '.';
-        });
-    if (!plain) fail(ctx, "split", split, "a folder name (letters, digits, _ - .)");
+    if (!is_plain_folder_name(r.split))
+      fail(ctx, "split", split, "a folder name (letters, digits, _ - .)");
   }
   read_int(ctx, "", root, "scenes", r.scenes, 1, 100000000);
   read_int(ctx, "", root, "views", r.views, 1, 1000000);

@@ -1,8 +1,9 @@
 #pragma once
-// The first scene source ("flying" scenes): objects at random, non-intersecting poses in a
-// cluster, seen by several cameras from random directions around it. A scene is a fixed set of
-// placed objects; its views are cameras looking at them, as in BOP. Every random choice comes
-// from Rng(seed, scene_id), so any scene can be made alone, in any order, on any machine.
+// Random poses for label tests, without a models folder on disk: objects at random,
+// non-intersecting poses in a cluster, seen by several cameras from random directions around it
+// (the renderer's scenes come from recipes, render/dataset/recipe_dataset.h). A scene is a fixed
+// set of placed objects; its views are cameras looking at them, as in BOP. Every random choice
+// comes from Rng(seed, scene_id), so any scene can be made alone, in any order, on any machine.
 #include <cstdint>
 #include <vector>
 
@@ -11,7 +12,7 @@
 #include "render/io/bop_io.h"
 #include "render/models/object_db.h"
 
-namespace rdpn {
+namespace rdpn::test {
 
 struct FlyingSceneOptions {
   std::vector<int> obj_ids;  // candidates; empty = every object of the database
@@ -38,9 +39,4 @@ double bounding_radius_mm(const ModelInfo& info);
 SampledScene sample_flying_scene(const ObjectDb& db, const FlyingSceneOptions& options,
                                  uint64_t seed, int scene_id);
 
-/// Camera at `position_world` looking at `target_world`, rolled by `roll_rad` about its axis
-/// (OpenCV frame: x right, y down, z forward).
-Pose look_at(const Eigen::Vector3d& position_world, const Eigen::Vector3d& target_world,
-             double roll_rad);
-
-}  // namespace rdpn
+}  // namespace rdpn::test

@@ -1,13 +1,13 @@
-#include "render/scene/scene_sampler.h"
+#include "tests/render/test_scenes.h"
 
 #include <algorithm>
 #include <cmath>
 
+#include "render/geometry/look_at.h"
 #include "render/util/error.h"
 #include "render/util/random.h"
-#include "render/util/seeds.h"
 
-namespace rdpn {
+namespace rdpn::test {
 
 std::vector<GtInstance> SampledScene::ground_truth(int view) const {
   std::vector<GtInstance> gt;
@@ -19,23 +19,6 @@ std::vector<GtInstance> SampledScene::ground_truth(int view) const {
 
 double bounding_radius_mm(const ModelInfo& info) {
   return 0.5 * info.size_mm.norm();
-}
-
-Pose look_at(const Eigen::Vector3d& position_world, const Eigen::Vector3d& target_world,
-             double roll_rad) {
-  const Eigen::Vector3d forward = (target_world - position_world).normalized();
-  // Any "down" hint not parallel to the forward axis, then rolled about it.
-  Eigen::Vector3d hint =
-      std::abs(forward.z()) < 0.9 ? Eigen::Vector3d(0, 0, -1) : Eigen::Vector3d(0, 1, 0);
-  Eigen::Vector3d down = (hint - hint.dot(forward) * forward).normalized();
-  down = Eigen::AngleAxisd(roll_rad, forward) * down;
-  const Eigen::Vector3d right = down.cross(forward);
-  Pose cam_from_world;
-  cam_from_world.R.row(0) = right.transpose();
-  cam_from_world.R.row(1) = down.transpose();
-  cam_from_world.R.row(2) = forward.transpose();
-  cam_from_world.t_mm = -(cam_from_world.R * position_world);
-  return cam_from_world;
 }
 
 namespace {
@@ -63,7 +46,7 @@ SampledScene sample_flying_scene(const ObjectDb& db, const FlyingSceneOptions& o
                                  uint64_t seed, int scene_id) {
   if (options.views < 1)
     throw_input_error("scene options", "views", ">= 1", std::to_string(options.views));
-  Rng rng = seeds::flying_scene(seed, scene_id);
+  Rng rng = Rng(seed, static_cast<uint64_t>(scene_id));
   SampledScene scene;
   scene.obj_ids = draw_objects(db, options, rng);
 
@@ -110,4 +93,4 @@ SampledScene sample_flying_scene(const ObjectDb& db, const FlyingSceneOptions& o
   return scene;
 }
 
-}  // namespace rdpn
+}  // namespace rdpn::test

@@ -58,7 +58,8 @@ rdpn_layer(render/appearance rdpn_render_appearance
 
 # verify: label checks, the verifier, its table and report, the contact sheet.
 rdpn_layer(render/verify rdpn_render_verify
-  SOURCES verify/contact_sheet.cc verify/verify.cc verify/verify_report.cc
+  SOURCES verify/contact_sheet.cc verify/label_checks.cc verify/verify.cc verify/verify_report.cc
+          verify/verify_result.cc verify/verify_table.cc
   DEPENDS render/raycast
   PRIVATE_LINK TBB::tbb)
 

@@ -51,8 +51,10 @@ set_source_files_properties(raycast/visibility_row.cc PROPERTIES COMPILE_OPTIONS
 
 # appearance: the PBR-like integrator, materials, textures, shading, sensor noise.
 rdpn_layer(render/appearance rdpn_render_appearance
-  SOURCES appearance/materials.cc appearance/pbr_renderer.cc appearance/procedural_texture.cc
-          appearance/sensor_noise.cc appearance/shading.cc
+  SOURCES appearance/materials.cc appearance/pbr_brdf.cc appearance/pbr_lights.cc
+          appearance/pbr_renderer.cc appearance/pbr_sampling.cc appearance/pbr_surface.cc
+          appearance/procedural_texture.cc appearance/sensor_noise.cc appearance/shading.cc
+          appearance/tone_mapping.cc
   DEPENDS render/raycast
   PRIVATE_LINK TBB::tbb)
 

@@ -21,6 +21,10 @@
 // R * scale^-1 (the inverse transpose of an extra's scaled placement). Material::emission is seen
 // by camera and bounce rays but does not light other surfaces (it is not sampled as a light).
 // Bounce hits on procedural textures use the texture's mean colour.
+//
+// The integrator is pbr_renderer.cc; its pieces are internal headers of this folder: sampling
+// (pbr_sampling.h), surfaces (pbr_surface.h), the BRDF (pbr_brdf.h), lights and shadow rays
+// (pbr_lights.h); tone mapping is tone_mapping.h (ToneMap, tone_map_to_bgr).
 #include <Eigen/Core>
 #include <cstdint>
 #include <memory>
@@ -28,6 +32,7 @@
 #include <vector>
 
 #include "render/appearance/materials.h"
+#include "render/appearance/tone_mapping.h"
 #include "render/geometry/camera.h"
 #include "render/io/bop_io.h"
 #include "render/raycast/label_renderer.h"
@@ -64,12 +69,6 @@ struct Lighting {
   Eigen::Vector3f environment{0.05f, 0.05f, 0.05f};
   // Optional background colour for camera rays that hit nothing (linear RGB); environment if < 0.
   Eigen::Vector3f background{-1.f, -1.f, -1.f};
-};
-
-enum class ToneMap : int {
-  kClamp = 0,     // clamp to [0, 1]
-  kReinhard = 1,  // x / (1 + x) per channel
-  kAces = 2,      // Narkowicz's ACES filmic fit
 };
 
 struct PbrOptions {
@@ -123,8 +122,5 @@ class PbrRenderer {
   const LabelRenderer& labels_;
   std::unique_ptr<Impl> impl_;
 };
-
-/// Linear RGB (CV_32FC3) -> CV_8UC3 BGR: exposure, tone map, sRGB curve, rounding.
-cv::Mat tone_map_to_bgr(const cv::Mat& linear_rgb, float exposure, ToneMap tone_map);
 
 }  // namespace rdpn

@@ -76,7 +76,7 @@ target_include_directories(rdpn_render_scene SYSTEM PRIVATE ${BULLET_INCLUDE_DIR
 # dataset: the dataset pipelines (recipe scenes, flying scenes), the labels job, the writer.
 rdpn_layer(render/dataset rdpn_render_dataset
   SOURCES dataset/dataset_labels.cc dataset/dataset_writer.cc dataset/flying_dataset.cc
-          dataset/recipe_dataset.cc
+          dataset/measured_depth.cc dataset/recipe_dataset.cc dataset/visibility_masks.cc
   DEPENDS render/scene
   PRIVATE_LINK TBB::tbb)
 

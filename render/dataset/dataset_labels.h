@@ -42,6 +42,8 @@
 //     removed first so that an interrupted overwrite cannot mix old and new files.
 // Every file is written under a temporary name and renamed (atomic_file.h). Images are rendered
 // and written in parallel (TBB); the files do not depend on the thread count or the order.
+//
+// The visibility rules themselves are visibility_masks.h; reading depth PNGs, measured_depth.h.
 #include <array>
 #include <cstdint>
 #include <filesystem>
@@ -50,6 +52,8 @@
 #include <string>
 #include <vector>
 
+#include "render/dataset/measured_depth.h"
+#include "render/dataset/visibility_masks.h"
 #include "render/io/bop_io.h"
 #include "render/models/object_db.h"
 #include "render/raycast/label_renderer.h"
@@ -58,7 +62,6 @@
 namespace rdpn {
 
 class Progress;
-struct GrayPng;
 
 struct LabelsDatasetOptions {
   std::filesystem::path dataset_dir;  // DATASET (models/, camera.json, SPLIT/)
@@ -112,47 +115,5 @@ class DatasetLabeler {
 
 /// DatasetLabeler(options).run(progress).
 LabelsRunSummary label_dataset(const LabelsDatasetOptions& options, Progress* progress = nullptr);
-
-/// Measured depth of a BOP depth PNG as bop_toolkit reads it: float32(value) * float32(scale), mm.
-/// Throws rdpn::Error naming the file unless it is a single-channel uint16 image of this size.
-std::vector<float> read_measured_depth(const std::filesystem::path& file, double depth_scale,
-                                       int width, int height);
-
-/// read_measured_depth into `depth_mm` (width * height values, row-major; its memory is reused),
-/// with `png` as working memory kept between calls (png_gray.h's decoder takes BOP's PNGs).
-void read_measured_depth(const std::filesystem::path& file, double depth_scale, int width,
-                         int height, std::vector<float>& depth_mm, GrayPng& png);
-
-/// True when `measured_mm` is the label pass's depth quantised by a depth PNG of this scale:
-/// |measured - rendered| <= depth_scale / 2 (plus float rounding) at every pixel, 0 exactly where
-/// nothing was hit.
-bool depth_is_rendered(const std::vector<float>& measured_mm, const std::vector<float>& rendered_mm,
-                       double depth_scale);
-
-/// Visible masks (CV_8U, 255 = visible) by bop_toolkit's bop19 rule (see above) for a frame that
-/// `renderer` rendered with amodal silhouettes: d_model is the depth of each instance alone (the
-/// frame's own depth where the instance is the visible one, a trace of the instance alone where
-/// another hides it), `measured_mm` the measured depth (0 = none), delta in mm.
-std::vector<cv::Mat> bop19_visible_masks(const LabelRenderer& renderer, const Intrinsics& camera,
-                                         const std::vector<GtInstance>& instances,
-                                         const RenderedFrame& frame,
-                                         const std::vector<float>& measured_mm, double delta_mm);
-/// The same into `masks` (one per instance; masks of the right size are reused as zero_image
-/// of image_io.h does).
-void bop19_visible_masks(const LabelRenderer& renderer, const Intrinsics& camera,
-                         const std::vector<GtInstance>& instances, const RenderedFrame& frame,
-                         const std::vector<float>& measured_mm, double delta_mm,
-                         std::vector<cv::Mat>& masks);
-
-/// scene_gt_info entries of a frame from its amodal silhouettes, `visible` masks and the depth
-/// that decides px_count_valid (> 0); equal to compute_gt_info (gt_info.h) for the partition
-/// masks and the same depth, in one pass over each instance's box.
-std::vector<GtInfo> frame_gt_info(const RenderedFrame& frame, const std::vector<cv::Mat>& visible,
-                                  const std::vector<float>& valid_depth_mm);
-
-/// The instance-id partition masks (visible_masks of gt_info.h), one pass over the image.
-std::vector<cv::Mat> partition_masks(const LabelImage& labels, int instance_count);
-/// The same into `masks` (instance_count of them; masks of the right size are reused).
-void partition_masks(const LabelImage& labels, int instance_count, std::vector<cv::Mat>& masks);
 
 }  // namespace rdpn

@@ -4,7 +4,7 @@
 
 #include <functional>
 
-#include "render/dataset/dataset_labels.h"
+#include "render/dataset/visibility_masks.h"
 #include "render/io/image_io.h"
 #include "render/io/label_file.h"
 #include "render/util/atomic_file.h"

@@ -1,0 +1,94 @@
+// Reading measured depth (measured_depth.h): 16-bit PNGs through png_gray.h's decoder, anything
+// else OpenCV reads as uint16 through image_io.h.
+#include "render/dataset/measured_depth.h"
+
+#include <cmath>
+#include <cstdint>
+#include <opencv2/core.hpp>
+#include <string>
+
+#include "render/io/codec/png_gray.h"
+#include "render/io/image_io.h"
+#include "render/util/atomic_file.h"
+#include "render/util/error.h"
+
+namespace rdpn {
+namespace fs = std::filesystem;
+
+namespace {
+
+/// Throws rdpn::Error naming `file` unless a depth image of cols x rows is width x height.
+void check_depth_size(const fs::path& file, int cols, int rows, int width, int height) {
+  if (cols == width && rows == height) return;
+  throw_input_error(
+      file.string(), "size",
+      std::to_string(width) + " x " + std::to_string(height) + " (the scene's images)",
+      std::to_string(cols) + " x " + std::to_string(rows));
+}
+
+/// out[u] = float32(value u) * scale for the `width` big-endian uint16 values of `row` (a PNG
+/// row), as bop_toolkit converts a depth PNG to mm.
+void big_endian_to_mm(const uint8_t* row, int width, float scale, float* out) {
+  for (int u = 0; u < width; ++u) {
+    const int value = (row[2 * u] << 8) | row[2 * u + 1];
+    out[u] = static_cast<float>(value) * scale;
+  }
+}
+
+}  // namespace
+
+std::vector<float> read_measured_depth(const fs::path& file, double depth_scale, int width,
+                                       int height) {
+  std::vector<float> depth;
+  GrayPng png;
+  read_measured_depth(file, depth_scale, width, height, depth, png);
+  return depth;
+}
+
+void read_measured_depth(const fs::path& file, double depth_scale, int width, int height,
+                         std::vector<float>& depth_mm, GrayPng& png) {
+  if (!(depth_scale > 0) || !std::isfinite(depth_scale)) {
+    throw_input_error(file.string(), "depth_scale", "a positive number",
+                      std::to_string(depth_scale));
+  }
+  // bop_toolkit: inout.load_depth gives float32, then depth *= depth_scale in float32.
+  const float scale = static_cast<float>(depth_scale);
+  const std::string bytes = read_file(file);
+  if (decode_gray_png(reinterpret_cast<const uint8_t*>(bytes.data()), bytes.size(), png) &&
+      png.bit_depth == 16) {
+    check_depth_size(file, png.width, png.height, width, height);
+    depth_mm.resize(static_cast<size_t>(width) * height);
+    for (int v = 0; v < height; ++v) {
+      big_endian_to_mm(png.row(v), width, scale, depth_mm.data() + static_cast<size_t>(v) * width);
+    }
+    return;
+  }
+  const cv::Mat image = decode_image(file, bytes);  // not a 16-bit grayscale PNG it takes
+  if (image.type() != CV_16UC1) {
+    throw_input_error(file.string(), "", "a single-channel uint16 depth PNG (BOP)",
+                      std::to_string(image.channels()) + " channel(s) of OpenCV depth " +
+                          std::to_string(image.depth()));
+  }
+  check_depth_size(file, image.cols, image.rows, width, height);
+  depth_mm.resize(static_cast<size_t>(width) * height);
+  for (int v = 0; v < height; ++v) {
+    const uint16_t* row = image.ptr<uint16_t>(v);
+    float* out = depth_mm.data() + static_cast<size_t>(v) * width;
+    for (int u = 0; u < width; ++u) out[u] = static_cast<float>(row[u]) * scale;
+  }
+}
+
+bool depth_is_rendered(const std::vector<float>& measured_mm, const std::vector<float>& rendered_mm,
+                       double depth_scale) {
+  if (measured_mm.size() != rendered_mm.size()) return false;
+  const double half = 0.5 * depth_scale + 1e-6;
+  for (size_t i = 0; i < measured_mm.size(); ++i) {
+    const double rendered = rendered_mm[i];
+    if (std::abs(static_cast<double>(measured_mm[i]) - rendered) > half + 1e-6 * rendered) {
+      return false;
+    }
+  }
+  return true;
+}
+
+}  // namespace rdpn

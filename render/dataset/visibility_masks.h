@@ -1,0 +1,69 @@
+#pragma once
+// The visibility rules applied to a rendered frame (the labels job's "Visibility", see
+// dataset_labels.h): visible masks by bop_toolkit's bop19 rule or by the instance-id partition
+// of the label pass, and the scene_gt_info entries they give. Masks are CV_8U images of the
+// frame's size, 255 = visible, one per GT instance in scene_gt order; depths in mm, row-major.
+#include <opencv2/core.hpp>
+#include <vector>
+
+#include "render/geometry/camera.h"
+#include "render/io/bop_io.h"
+#include "render/io/label_file.h"
+#include "render/raycast/label_renderer.h"
+#include "render/raycast/ray_caster.h"
+
+namespace rdpn {
+
+/// Visible masks (CV_8U, 255 = visible) by bop_toolkit's bop19 rule (see above) for a frame that
+/// `renderer` rendered with amodal silhouettes: d_model is the depth of each instance alone (the
+/// frame's own depth where the instance is the visible one, a trace of the instance alone where
+/// another hides it), `measured_mm` the measured depth (0 = none), delta in mm.
+std::vector<cv::Mat> bop19_visible_masks(const LabelRenderer& renderer, const Intrinsics& camera,
+                                         const std::vector<GtInstance>& instances,
+                                         const RenderedFrame& frame,
+                                         const std::vector<float>& measured_mm, double delta_mm);
+/// The same into `masks` (one per instance; masks of the right size are reused as zero_image
+/// of image_io.h does).
+void bop19_visible_masks(const LabelRenderer& renderer, const Intrinsics& camera,
+                         const std::vector<GtInstance>& instances, const RenderedFrame& frame,
+                         const std::vector<float>& measured_mm, double delta_mm,
+                         std::vector<cv::Mat>& masks);
+
+/// scene_gt_info entries of a frame from its amodal silhouettes, `visible` masks and the depth
+/// that decides px_count_valid (> 0); equal to compute_gt_info (gt_info.h) for the partition
+/// masks and the same depth, in one pass over each instance's box.
+std::vector<GtInfo> frame_gt_info(const RenderedFrame& frame, const std::vector<cv::Mat>& visible,
+                                  const std::vector<float>& valid_depth_mm);
+
+/// The instance-id partition masks (visible_masks of gt_info.h), one pass over the image.
+std::vector<cv::Mat> partition_masks(const LabelImage& labels, int instance_count);
+/// The same into `masks` (instance_count of them; masks of the right size are reused).
+void partition_masks(const LabelImage& labels, int instance_count, std::vector<cv::Mat>& masks);
+
+// --- the working-memory variants of the labels job (DatasetLabeler) ---------------------------
+
+/// The part of an amodal silhouette's canvas box that lies inside the image.
+PixelRect in_image_box(const AmodalSilhouette& amodal, int width, int height);
+
+/// `rect` as a cv::Rect (empty stays empty).
+cv::Rect to_cv_rect(const PixelRect& rect);
+
+/// Makes `masks` `count` zero CV_8U images of rows x cols: pixels held by one cv::Mat alone and
+/// of that size are reused, and then only their `boxes` (where they may be non-zero; one per
+/// mask, or none: anywhere) are cleared.
+void clear_masks(std::vector<cv::Mat>& masks, const std::vector<cv::Rect>& boxes, size_t count,
+                 int rows, int cols);
+
+/// partition_masks into `masks`: instance_count zero images of the labels' size; only the
+/// pixels inside `extent` (when known) are read.
+void partition_into_zeros(const LabelImage& labels, const LabelExtent& extent, int instance_count,
+                          std::vector<cv::Mat>& masks);
+
+/// bop19_visible_masks into `masks`: one zero image of the labels' size per instance; only the
+/// pixels inside each instance's silhouette box in the image are written.
+void bop19_into_zeros(const LabelRenderer& renderer, const Intrinsics& camera,
+                      const std::vector<GtInstance>& instances, const RenderedFrame& frame,
+                      const std::vector<float>& measured_mm, double delta_mm,
+                      std::vector<cv::Mat>& masks);
+
+}  // namespace rdpn

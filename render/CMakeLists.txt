@@ -36,7 +36,8 @@ rdpn_layer(render/io rdpn_render_io
 
 # models: mesh import, the object database, models_info.json, PLY output.
 rdpn_layer(render/models rdpn_render_models
-  SOURCES models/mesh_import.cc models/model_info.cc models/object_db.cc models/ply_writer.cc
+  SOURCES models/mesh_import.cc models/model_info.cc models/object_db.cc models/ply_reader.cc
+          models/ply_writer.cc
   DEPENDS render/io
   PRIVATE_LINK assimp::assimp TBB::tbb)
 

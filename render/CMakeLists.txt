@@ -34,9 +34,11 @@ rdpn_layer(render/io rdpn_render_io
   LINK opencv_core opencv_imgproc opencv_imgcodecs
   PRIVATE_LINK OpenEXR::OpenEXR TBB::tbb)
 
-# models: mesh import, the object database, models_info.json, PLY output.
+# models: mesh import (PLY reader, assimp), the object database, models_info.json, PLY output,
+# the model builder of `rdpn-render models`.
 rdpn_layer(render/models rdpn_render_models
-  SOURCES models/mesh_import.cc models/model_info.cc models/object_db.cc models/ply_writer.cc
+  SOURCES models/mesh_import.cc models/model_builder.cc models/model_info.cc models/object_db.cc
+          models/ply_reader.cc models/ply_writer.cc
   DEPENDS render/io
   PRIVATE_LINK assimp::assimp TBB::tbb)
 
@@ -51,14 +53,17 @@ set_source_files_properties(raycast/visibility_row.cc PROPERTIES COMPILE_OPTIONS
 
 # appearance: the PBR-like integrator, materials, textures, shading, sensor noise.
 rdpn_layer(render/appearance rdpn_render_appearance
-  SOURCES appearance/materials.cc appearance/pbr_renderer.cc appearance/procedural_texture.cc
-          appearance/sensor_noise.cc appearance/shading.cc
+  SOURCES appearance/materials.cc appearance/pbr_brdf.cc appearance/pbr_lights.cc
+          appearance/pbr_renderer.cc appearance/pbr_sampling.cc appearance/pbr_surface.cc
+          appearance/procedural_texture.cc appearance/sensor_noise.cc appearance/shading.cc
+          appearance/tone_mapping.cc
   DEPENDS render/raycast
   PRIVATE_LINK TBB::tbb)
 
 # verify: label checks, the verifier, its table and report, the contact sheet.
 rdpn_layer(render/verify rdpn_render_verify
-  SOURCES verify/contact_sheet.cc verify/palette.cc verify/verify.cc verify/verify_report.cc
+  SOURCES verify/contact_sheet.cc verify/label_checks.cc verify/palette.cc verify/verify.cc
+          verify/verify_report.cc verify/verify_result.cc verify/verify_table.cc
   DEPENDS render/raycast
   PRIVATE_LINK TBB::tbb)
 
@@ -70,9 +75,11 @@ rdpn_layer(render/scene rdpn_render_scene
   PRIVATE_LINK ${BULLET_LIBRARIES})
 target_include_directories(rdpn_render_scene SYSTEM PRIVATE ${BULLET_INCLUDE_DIRS})
 
-# dataset: the dataset pipelines (recipe scenes, flying scenes), the labels job, the writer.
+# dataset: the one dataset pipeline (recipes, the built-in flying one too), the labels job, the
+# writer.
 rdpn_layer(render/dataset rdpn_render_dataset
-  SOURCES dataset/dataset_labels.cc dataset/dataset_writer.cc dataset/recipe_dataset.cc
+  SOURCES dataset/dataset_labels.cc dataset/dataset_writer.cc dataset/measured_depth.cc
+          dataset/recipe_dataset.cc dataset/visibility_masks.cc
   DEPENDS render/scene
   PRIVATE_LINK TBB::tbb)
 

@@ -4,31 +4,31 @@ include(GoogleTest)
 set(RDPN_SHARED_DIR "${PROJECT_SOURCE_DIR}/../shared" CACHE PATH "Shared reference data folder")
 
 add_executable(rdpn_render_tests
-  render/anchors_test.cc
-  render/bop_io_test.cc
-  render/cli_test.cc
-  render/closed_form_scenes_test.cc
-  render/determinism_test.cc
-  render/encodings_test.cc
-  render/gt_info_test.cc
-  render/image_io_test.cc
-  render/json_io_test.cc
-  render/labels_test.cc
-  render/label_file_test.cc
-  render/lmo_conformance_test.cc
-  render/mesh_import_test.cc
-  render/object_db_test.cc
-  render/pbr_renderer_test.cc
-  render/physics_test.cc
-  render/recipe_dataset_test.cc
-  render/recipe_test.cc
-  render/run_deflate_test.cc
-  render/sensor_noise_test.cc
+  render/appearance/pbr_renderer_test.cc
+  render/appearance/sensor_noise_test.cc
+  render/cli/cli_test.cc
+  render/dataset/determinism_test.cc
+  render/dataset/labels_test.cc
+  render/dataset/recipe_dataset_test.cc
+  render/geometry/anchors_test.cc
+  render/io/bop_io_test.cc
+  render/io/codec/run_deflate_test.cc
+  render/io/image_io_test.cc
+  render/io/label_file_test.cc
+  render/models/mesh_import_test.cc
+  render/models/object_db_test.cc
+  render/raycast/closed_form_scenes_test.cc
+  render/raycast/encodings_test.cc
+  render/raycast/gt_info_test.cc
+  render/raycast/lmo_conformance_test.cc
+  render/scene/physics_test.cc
+  render/scene/recipe_test.cc
   render/test_meshes.cc
   render/test_paths.cc
   render/test_scenes.cc
+  render/util/json_io_test.cc
   render/util/yaml_reader_test.cc
-  render/verify_test.cc
+  render/verify/verify_test.cc
 )
 target_compile_options(rdpn_render_tests PRIVATE ${RDPN_WARNINGS})
 target_compile_definitions(rdpn_render_tests PRIVATE

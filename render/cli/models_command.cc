@@ -8,7 +8,7 @@
 
 #include "render/cli/commands.h"
 #include "render/geometry/anchors.h"
-#include "render/geometry/mesh.h"
+#include "render/models/mesh_files.h"
 #include "render/models/model_builder.h"
 #include "render/models/object_db.h"
 #include "render/util/error.h"
@@ -25,9 +25,9 @@ struct ModelsOptions {
 };
 
 std::string symmetry_summary(const ModelInfo& info) {
-  if (info.symmetries_discrete.empty() && info.symmetries_continuous.empty()) return "";
-  return ", symmetries: " + std::to_string(info.symmetries_discrete.size()) + " discrete, " +
-         std::to_string(info.symmetries_continuous.size()) + " continuous";
+  if (info.symmetries.empty()) return "";
+  return ", symmetries: " + std::to_string(info.symmetries.discrete.size()) + " discrete, " +
+         std::to_string(info.symmetries.continuous.size()) + " continuous";
 }
 
 int run_models(const ModelsOptions& options) {

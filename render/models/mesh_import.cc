@@ -1,4 +1,4 @@
-// Mesh import (import_mesh, geometry/mesh.h): units, the finishing steps shared by both readers,
+// Mesh import (import_mesh, mesh_files.h): units, the finishing steps shared by both readers,
 // the assimp reader (mesh_import.h), and the choice between it and the PLY reader (ply_reader.h).
 #include "render/models/mesh_import.h"
 
@@ -18,6 +18,7 @@
 #include <vector>
 
 #include "render/models/ascii_case.h"
+#include "render/models/mesh_files.h"
 #include "render/models/ply_reader.h"
 #include "render/util/error.h"
 

@@ -1,11 +1,11 @@
 #pragma once
 // Internal to render/models: the pieces of import_mesh (declared, with its contract, in
-// geometry/mesh.h; defined in mesh_import.cc). A file is read either by the PLY reader
+// mesh_files.h; defined in mesh_import.cc). A file is read either by the PLY reader
 // (ply_reader.h) or by assimp (OBJ, glTF/GLB, STL, ...), in the file's own length unit; then
 // finish_mesh validates it and converts it to millimetres.
 #include <filesystem>
 
-#include "render/geometry/mesh.h"
+#include "render/models/mesh_files.h"
 
 namespace rdpn {
 

@@ -11,6 +11,7 @@
 
 #include "render/geometry/anchors.h"
 #include "render/models/ascii_case.h"
+#include "render/models/mesh_files.h"
 #include "render/util/error.h"
 #include "render/util/json_io.h"
 
@@ -43,7 +44,7 @@ void add_bop_folder(const fs::path& dir, std::vector<ModelSource>& sources) {
     source.id = parse_int_key(item.key(), info_file.string());
     source.file = dir / model_file_name(*source.id);
     source.id_origin = "models_info.json";
-    ModelInfo symmetries;
+    ModelSymmetries symmetries;
     read_symmetries_json(item.value(), info_file.string() + ": \"" + item.key() + "\"", symmetries);
     source.symmetries = symmetries;
     if (!fs::exists(source.file)) {
@@ -133,32 +134,17 @@ void assign_ids(std::vector<ModelSource>& sources) {
             [](const ModelSource& a, const ModelSource& b) { return a.obj_id < b.obj_id; });
 }
 
-// Scales the translations of BOP symmetries (a folder read in other units) to millimetres.
-void scale_symmetries(ModelInfo& info, double scale) {
-  if (scale == 1.0) return;
-  for (json& matrix : info.symmetries_discrete) {
-    for (int index : {3, 7, 11}) matrix[index] = matrix[index].get<double>() * scale;
-  }
-  for (json& symmetry : info.symmetries_continuous) {
-    for (json& value : symmetry["offset"]) value = value.get<double>() * scale;
-  }
-}
-
 void build_model(const ModelSource& source, LengthUnit unit, double scale,
                  const ModelBuildOptions& options, const std::map<int, json>& given_symmetries,
                  ObjectModel& model) {
   model.obj_id = source.obj_id;
   model.mesh = import_mesh(source.file, unit);
   model.info = compute_model_info(model.mesh);
-  if (source.symmetries) {
-    ModelInfo carried = *source.symmetries;
-    scale_symmetries(carried, scale);
-    model.info.symmetries_discrete = carried.symmetries_discrete;
-    model.info.symmetries_continuous = carried.symmetries_continuous;
-  }
+  // Carried from a BOP models folder: translations scaled to mm.
+  if (source.symmetries) model.info.symmetries = scaled_symmetries(*source.symmetries, scale);
   if (const auto given = given_symmetries.find(source.obj_id); given != given_symmetries.end()) {
     // Each symmetries_* key the file gives replaces the model's (validated above).
-    read_symmetries_json(given->second, options.symmetries, model.info);
+    read_symmetries_json(given->second, options.symmetries, model.info.symmetries);
   }
   try {
     model.anchors = compute_anchors(model.mesh, options.anchors);
@@ -189,7 +175,7 @@ std::map<int, json> read_given_symmetries(const std::string& name,
       throw_input_error(name, "key \"" + item.key() + "\"",
                         "the obj_id of an input model (" + known + ")", item.key());
     }
-    ModelInfo check;
+    ModelSymmetries check;
     read_symmetries_json(item.value(), name + ": \"" + item.key() + "\"", check);
     given_symmetries[id] = item.value();
   }

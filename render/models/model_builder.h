@@ -11,7 +11,7 @@
 // other inputs get 1, 2, 3, ... (ids not taken), in file-name order. Two inputs with one id are an
 // error; the same file named twice counts once.
 //
-// Per model: the mesh (import_mesh, geometry/mesh.h), models_info (compute_model_info: diameter
+// Per model: the mesh (import_mesh, mesh_files.h), models_info (compute_model_info: diameter
 // and bbox), the symmetries (carried from a BOP models folder, translations scaled to mm; each
 // symmetries_* key of the symmetries file, in mm, replaces the model's) and K anchors
 // (compute_anchors: farthest point sampling from the vertex farthest from the bbox centre).
@@ -24,7 +24,7 @@
 #include <string>
 #include <vector>
 
-#include "render/geometry/mesh.h"
+#include "render/models/mesh_files.h"
 #include "render/models/object_db.h"
 
 namespace rdpn {
@@ -41,9 +41,9 @@ struct ModelBuildOptions {
 /// One input model and the obj_id it gets.
 struct ModelSource {
   std::filesystem::path file;
-  std::optional<int> id;                // from obj_000123.* or a BOP models_info.json key
-  std::string id_origin;                // how the id was found, for the printed mapping
-  std::optional<ModelInfo> symmetries;  // from a BOP models folder (in its units)
+  std::optional<int> id;                      // from obj_000123.* or a BOP models_info.json key
+  std::string id_origin;                      // how the id was found, for the printed mapping
+  std::optional<ModelSymmetries> symmetries;  // from a BOP models folder (in its units)
   int obj_id = 0;
 };
 

@@ -9,6 +9,7 @@
 #include <exception>
 #include <sstream>
 
+#include "render/models/mesh_files.h"
 #include "render/util/atomic_file.h"
 #include "render/util/error.h"
 #include "render/util/json_io.h"
@@ -93,51 +94,8 @@ json model_info_to_json(const ModelInfo& info) {
   entry["size_x"] = info.size_mm.x();
   entry["size_y"] = info.size_mm.y();
   entry["size_z"] = info.size_mm.z();
-  if (!info.symmetries_discrete.empty()) entry["symmetries_discrete"] = info.symmetries_discrete;
-  if (!info.symmetries_continuous.empty()) {
-    entry["symmetries_continuous"] = info.symmetries_continuous;
-  }
+  write_symmetries_json(info.symmetries, entry);
   return entry;
-}
-
-void read_symmetries_json(const json& entry, const std::string& where, ModelInfo& info) {
-  if (!entry.is_object()) throw_input_error(where, "", "an object", shape_of(entry));
-  if (const auto found = entry.find("symmetries_discrete"); found != entry.end()) {
-    const std::string key_where = where + ": symmetries_discrete";
-    if (!found->is_array()) {
-      throw_input_error(key_where, "", "a list of 4x4 transforms (16 numbers, row-major)",
-                        shape_of(*found));
-    }
-    for (size_t i = 0; i < found->size(); ++i) {
-      check_numbers((*found)[i], 16, key_where + "[" + std::to_string(i) + "]",
-                    "16 numbers (a row-major 4x4 transform, translation in mm)");
-    }
-    info.symmetries_discrete = *found;
-  }
-  if (const auto found = entry.find("symmetries_continuous"); found != entry.end()) {
-    const std::string key_where = where + ": symmetries_continuous";
-    if (!found->is_array()) {
-      throw_input_error(key_where, "", "a list of {\"axis\": [3 numbers], \"offset\": [3 numbers]}",
-                        shape_of(*found));
-    }
-    for (size_t i = 0; i < found->size(); ++i) {
-      const json& symmetry = (*found)[i];
-      const std::string element = key_where + "[" + std::to_string(i) + "]";
-      if (!symmetry.is_object()) {
-        throw_input_error(element, "", "an object {\"axis\": [3 numbers], \"offset\": [3 numbers]}",
-                          shape_of(symmetry));
-      }
-      check_numbers(require(symmetry, "axis", element, "3 numbers"), 3, element + ": axis",
-                    "3 numbers (the rotation axis)");
-      check_numbers(require(symmetry, "offset", element, "3 numbers"), 3, element + ": offset",
-                    "3 numbers (a point on the axis, mm)");
-      const json& axis = symmetry["axis"];
-      if (axis[0].get<double>() == 0 && axis[1].get<double>() == 0 && axis[2].get<double>() == 0) {
-        throw_input_error(element + ": axis", "", "a non-zero axis", axis.dump());
-      }
-    }
-    info.symmetries_continuous = *found;
-  }
 }
 
 ModelInfo model_info_from_json(const json& entry, const std::string& where) {
@@ -158,7 +116,7 @@ ModelInfo model_info_from_json(const json& entry, const std::string& where) {
                         entry[std::string("size_") + axes[k]].dump());
     }
   }
-  read_symmetries_json(entry, where, info);
+  read_symmetries_json(entry, where, info.symmetries);
   return info;
 }
 

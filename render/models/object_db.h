@@ -10,6 +10,7 @@
 
 #include "render/geometry/anchors.h"
 #include "render/geometry/mesh.h"
+#include "render/models/model_symmetries.h"
 
 namespace rdpn {
 
@@ -18,10 +19,7 @@ struct ModelInfo {
   double diameter_mm = 0;  // largest distance between two vertices (exact)
   Eigen::Vector3d min_mm = Eigen::Vector3d::Zero();   // min_x, min_y, min_z
   Eigen::Vector3d size_mm = Eigen::Vector3d::Zero();  // size_x, size_y, size_z
-  // BOP symmetry entries kept verbatim: symmetries_discrete is a list of row-major 4x4
-  // transforms (translation in mm); symmetries_continuous a list of {"axis", "offset"}.
-  nlohmann::json symmetries_discrete = nlohmann::json::array();
-  nlohmann::json symmetries_continuous = nlohmann::json::array();
+  ModelSymmetries symmetries;  // symmetries_discrete, symmetries_continuous (validated)
 
   Eigen::Vector3d bbox_centre_mm() const { return min_mm + 0.5 * size_mm; }
 };
@@ -83,12 +81,6 @@ void require_anchor_count(const ObjectDb& db, int k, const std::string& setting)
 /// (e.g. "models/models_info.json: \"10\"").
 nlohmann::json model_info_to_json(const ModelInfo& info);
 ModelInfo model_info_from_json(const nlohmann::json& entry, const std::string& where);
-
-/// Reads the optional symmetries_discrete (list of 16-number row-major 4x4 transforms) and
-/// symmetries_continuous (list of {"axis": [3], "offset": [3]}) of a models_info.json entry into
-/// `info`, replacing what it had for each key present; validates their shapes (rdpn::Error naming
-/// `where` and the element otherwise). Other keys are ignored.
-void read_symmetries_json(const nlohmann::json& entry, const std::string& where, ModelInfo& info);
 
 /// The file name of a model in a BOP models folder: obj_{id:06d}.ply.
 std::string model_file_name(int obj_id);

@@ -1,12 +1,12 @@
 #pragma once
-// Internal to render/models: the PLY reader of import_mesh (geometry/mesh.h). It keeps the
+// Internal to render/models: the PLY reader of import_mesh (mesh_files.h). It keeps the
 // file's vertex list as it is (same count, same order: BOP tools index it): ascii, binary little
 // and big endian; vertex x y z, nx ny nz, red green blue (8-bit or float), texture u v (s t);
 // polygons triangulated as fans; "comment TextureFile NAME" gives the texture (relative to the
 // PLY's folder).
 #include <filesystem>
 
-#include "render/geometry/mesh.h"
+#include "render/models/mesh_files.h"
 
 namespace rdpn {
 

@@ -4,7 +4,7 @@
 #include <cstring>
 #include <string>
 
-#include "render/geometry/mesh.h"
+#include "render/models/mesh_files.h"
 #include "render/util/atomic_file.h"
 #include "render/util/error.h"
 

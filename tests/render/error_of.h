@@ -1,7 +1,8 @@
 #pragma once
-// The message of the rdpn::Error that a callable throws, for tests of error messages.
+// The rdpn::Error that a callable throws, for tests of error messages.
 #include <gtest/gtest.h>
 
+#include <initializer_list>
 #include <string>
 
 #include "render/util/error.h"
@@ -18,6 +19,21 @@ std::string error_of(F&& f) {
   }
   ADD_FAILURE() << "expected rdpn::Error";
   return "";
+}
+
+/// Expects `call` to throw rdpn::Error whose message contains every one of `parts`.
+template <typename F>
+void expect_error(F&& call, std::initializer_list<std::string> parts) {
+  try {
+    call();
+    ADD_FAILURE() << "no rdpn::Error thrown";
+  } catch (const Error& error) {
+    const std::string message = error.what();
+    for (const std::string& part : parts) {
+      EXPECT_NE(message.find(part), std::string::npos)
+          << "message \"" << message << "\" lacks \"" << part << "\"";
+    }
+  }
 }
 
 }  // namespace rdpn::test

@@ -49,4 +49,9 @@ std::map<std::string, std::string> read_tree(const fs::path& root) {
   return files;
 }
 
+void write_text(const fs::path& file, const std::string& text) {
+  std::ofstream out(file, std::ios::binary);
+  out << text;
+}
+
 }  // namespace rdpn::test

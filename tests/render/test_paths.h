@@ -21,6 +21,8 @@ std::filesystem::path fresh_temp_dir();
 /// Every regular file under `root`: path relative to `root` -> its bytes (for byte-identity
 /// checks).
 std::map<std::string, std::string> read_tree(const std::filesystem::path& root);
+/// Writes `text` to `file` as it is (binary), replacing it.
+void write_text(const std::filesystem::path& file, const std::string& text);
 
 }  // namespace rdpn::test
 

@@ -1,10 +1,10 @@
 # The trainer's suites. Tiny configurations only: the whole suite runs in a few minutes on 2 cores.
 # Metrics and result files: no LibTorch, a light binary of its own.
 add_executable(rdpn_eval_tests
-  metrics_test.cc
-  report_test.cc
-  fit_score_test.cc
-  rigid_fit_test.cc
+  fit/fit_score_test.cc
+  fit/rigid_fit_test.cc
+  metrics/metrics_test.cc
+  report/report_test.cc
   ../render/test_meshes.cc
   ../render/test_paths.cc
 )
@@ -19,15 +19,15 @@ gtest_discover_tests(rdpn_eval_tests DISCOVERY_TIMEOUT 60)
 find_package(Torch REQUIRED)
 
 add_executable(rdpn_train_tests
-  dense_pose_fit_test.cc
-  eval_test.cc
-  head_phase_test.cc
-  geometry_test.cc
-  losses_test.cc
-  net_test.cc
-  optimizer_test.cc
+  data/geometry_test.cc
+  estimate/dense_pose_fit_test.cc
+  eval/eval_test.cc
+  model/net_test.cc
+  training/head_phase_test.cc
+  training/losses_test.cc
+  training/optimizer_test.cc
+  training/trainer_test.cc
   test_data.cc
-  trainer_test.cc
 )
 target_compile_options(rdpn_train_tests PRIVATE ${RDPN_WARNINGS})
 target_compile_definitions(rdpn_train_tests PRIVATE

@@ -16,7 +16,7 @@
 #include <string>
 #include <vector>
 
-#include "render/geometry/mesh.h"
+#include "render/models/mesh_files.h"
 #include "train/metrics/pose_error.h"
 #include "train/metrics/symmetry.h"
 
@@ -104,11 +104,14 @@ std::vector<Pose> symmetry_set(const std::vector<Eigen::Vector3d>& points) {
   for (const auto& p : points) centre += p;
   centre /= static_cast<double>(points.size());
   ModelInfo info;
-  info.symmetries_continuous = nlohmann::json::array(
-      {{{"axis", {0, 0, 1}}, {"offset", {centre.x(), centre.y(), centre.z()}}}});
   const double cy = 2 * centre.y(), cz = 2 * centre.z();  // Rx(180) about the centroid
-  info.symmetries_discrete =
-      nlohmann::json::array({{1, 0, 0, 0, 0, -1, 0, cy, 0, 0, -1, cz, 0, 0, 0, 1}});
+  read_symmetries_json(
+      {{"symmetries_continuous",
+        nlohmann::json::array(
+            {{{"axis", {0, 0, 1}}, {"offset", {centre.x(), centre.y(), centre.z()}}}})},
+       {"symmetries_discrete",
+        nlohmann::json::array({{1, 0, 0, 0, 0, -1, 0, cy, 0, 0, -1, cz, 0, 0, 0, 1}})}},
+      "bench", info.symmetries);
   return symmetry_transforms(info);
 }
 

@@ -38,19 +38,11 @@ int ObjectTable::row(int obj_id) const {
 
 std::vector<Eigen::Matrix3d> symmetry_rotations(const ModelInfo& info, int continuous_steps) {
   std::vector<Eigen::Matrix3d> discrete{Eigen::Matrix3d::Identity()};
-  for (const auto& entry : info.symmetries_discrete) {
-    Eigen::Matrix3d r;
-    for (int i = 0; i < 3; ++i)
-      for (int j = 0; j < 3; ++j) r(i, j) = entry.at(i * 4 + j).get<double>();
-    discrete.push_back(r);
-  }
-  if (info.symmetries_continuous.empty()) return discrete;
+  for (const DiscreteSymmetry& s : info.symmetries.discrete) discrete.push_back(s.transform.R);
+  if (info.symmetries.continuous.empty()) return discrete;
   std::vector<Eigen::Matrix3d> all;
-  for (const auto& entry : info.symmetries_continuous) {
-    const auto& a = entry.at("axis");
-    const Eigen::Vector3d axis =
-        Eigen::Vector3d(a.at(0).get<double>(), a.at(1).get<double>(), a.at(2).get<double>())
-            .normalized();
+  for (const ContinuousSymmetry& s : info.symmetries.continuous) {
+    const Eigen::Vector3d axis = s.axis.normalized();
     for (const Eigen::Matrix3d& d : discrete) {
       for (int i = 0; i < continuous_steps; ++i) {
         const double angle = 2.0 * M_PI * i / continuous_steps;

@@ -9,7 +9,7 @@
 namespace rdpn::metrics {
 
 /// BOP's symmetry transformations of a model (bop_toolkit misc.get_symmetry_transformations):
-/// the identity and the discrete symmetries (verbatim: row-major 4x4, translation in mm), each
+/// the identity and the discrete symmetries (as read: R, translation in mm), each
 /// combined with the continuous ones discretised into ceil(pi / max_step_rad) equal steps per
 /// full turn about their axis through their offset point (bop: max_sym_disc_step = 0.01, so 315
 /// steps). A step of 2 pi / ceil(pi / max_step_rad) <= 2 max_step_rad radians moves a point at
@@ -20,9 +20,8 @@ namespace rdpn::metrics {
 /// continuous symmetry. Element order: for each discrete D (identity first), for each continuous
 /// C (identity first): C * D (X' = R_C (R_D X + t_D) + t_C), as bop_toolkit combines them.
 /// Each is a Pose (R, t_mm) in the object frame: X' = R X + t.
-/// Throws rdpn::Error for a malformed entry (a discrete one that is not 16 numbers forming a
-/// rigid transform within 1e-3, a continuous one without a non-zero 3-vector axis or a 3-vector
-/// offset); max_step_rad must be in [1e-5, pi] (RDPN_CHECK).
+/// The symmetries were validated when models_info.json was read (render/models/model_symmetries.h);
+/// max_step_rad must be in [1e-5, pi] (RDPN_CHECK).
 std::vector<Pose> symmetry_transforms(const ModelInfo& info, double max_step_rad = 0.01);
 
 /// True when the model has any discrete or continuous symmetry.

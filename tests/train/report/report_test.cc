@@ -24,10 +24,7 @@ namespace {
 namespace fs = std::filesystem;
 
 using test::error_of;
-
-void write_text(const fs::path& file, const std::string& text) {
-  std::ofstream(file, std::ios::binary) << text;
-}
+using test::write_text;
 
 std::string read_text(const fs::path& file) {
   std::ifstream in(file, std::ios::binary);

@@ -8,18 +8,16 @@
 #include <opencv2/imgcodecs.hpp>
 #include <string>
 
-#include "render/geometry/mesh.h"
+#include "render/models/mesh_files.h"
 #include "render/util/error.h"
+#include "tests/render/error_of.h"
 #include "tests/render/test_paths.h"
 
 namespace rdpn {
 namespace {
 namespace fs = std::filesystem;
-
-void write_text(const fs::path& file, const std::string& text) {
-  std::ofstream out(file, std::ios::binary);
-  out << text;
-}
+using test::expect_error;
+using test::write_text;
 
 template <typename T>
 void append(std::string& out, T value) {
@@ -58,21 +56,6 @@ std::string base64(const std::string& bytes) {
     out += '=';
   }
   return out;
-}
-
-// Expects `call` to throw rdpn::Error whose message contains every one of `parts`.
-template <typename F>
-void expect_error(F&& call, std::initializer_list<std::string> parts) {
-  try {
-    call();
-    ADD_FAILURE() << "no rdpn::Error thrown";
-  } catch (const Error& error) {
-    const std::string message = error.what();
-    for (const std::string& part : parts) {
-      EXPECT_NE(message.find(part), std::string::npos)
-          << "message \"" << message << "\" lacks \"" << part << "\"";
-    }
-  }
 }
 
 bool bit_equal(float a, float b) {

@@ -15,11 +15,7 @@ namespace rdpn {
 namespace {
 namespace fs = std::filesystem;
 using nlohmann::json;
-
-void write_text(const fs::path& file, const std::string& text) {
-  std::ofstream out(file, std::ios::binary);
-  out << text;
-}
+using test::write_text;
 
 TEST(JsonIoRead, MalformedJsonNamesTheFile) {
   const fs::path file = test::fresh_temp_dir() / "broken.json";

@@ -18,11 +18,7 @@ namespace rdpn {
 namespace {
 namespace fs = std::filesystem;
 using nlohmann::json;
-
-void write_text(const fs::path& file, const std::string& text) {
-  std::ofstream out(file, std::ios::binary);
-  out << text;
-}
+using test::write_text;
 
 bool contains(const std::string& text, const std::string& part) {
   return text.find(part) != std::string::npos;

@@ -62,9 +62,10 @@ TEST(Losses, PointMatchingKnownValue) {
 
 TEST(Losses, SymmetricPointMatchingIsZeroForASymmetricPose) {
   ModelInfo info;
-  info.symmetries_discrete = nlohmann::json::array(
-      {{-1, 0, 0, 0, 0, -1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1}});  // 180 degrees about z
-  info.symmetries_continuous = nlohmann::json::array();
+  read_symmetries_json(
+      {{"symmetries_discrete", nlohmann::json::array({{-1, 0, 0, 0, 0, -1, 0, 0, 0, 0, 1, 0, 0, 0,
+                                                       0, 1}})}},  // 180 degrees about z
+      "test", info.symmetries);
   const auto discrete = symmetry_rotations(info, 36);
   ASSERT_EQ(discrete.size(), 2u);
   const auto points = torch::randn({1, 50, 3});
@@ -79,8 +80,7 @@ TEST(Losses, SymmetricPointMatchingIsZeroForASymmetricPose) {
 
   // A continuous symmetry about y: any multiple of 10 degrees gives zero.
   ModelInfo cylinder;
-  cylinder.symmetries_continuous =
-      nlohmann::json::array({{{"axis", {0, 1, 0}}, {"offset", {0, 0, 0}}}});
+  cylinder.symmetries.continuous = {{Eigen::Vector3d::UnitY(), Eigen::Vector3d::Zero()}};
   const auto continuous = symmetry_rotations(cylinder, 36);
   ASSERT_EQ(continuous.size(), 36u);
   std::vector<torch::Tensor> rows;

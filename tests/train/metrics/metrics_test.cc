@@ -53,8 +53,9 @@ ModelPoints sphere_points(const Eigen::Vector3f& centre = Eigen::Vector3f::Zero(
 ModelInfo info_with(nlohmann::json discrete, nlohmann::json continuous) {
   ModelInfo info;
   info.diameter_mm = 100;
-  info.symmetries_discrete = std::move(discrete);
-  info.symmetries_continuous = std::move(continuous);
+  read_symmetries_json({{"symmetries_discrete", std::move(discrete)},
+                        {"symmetries_continuous", std::move(continuous)}},
+                       "test", info.symmetries);
   return info;
 }
 
@@ -299,6 +300,7 @@ TEST(MetricsSymmetry, DiscreteOnesAreKeptAndCombinedAsBop) {
   }
 }
 
+// Malformed entries are rejected where models_info.json is read (info_with reads them).
 TEST(MetricsSymmetry, MalformedEntriesThrow) {
   const auto empty = nlohmann::json::array();
   EXPECT_THROW(symmetry_transforms(info_with({{1, 0, 0}}, empty)), Error);

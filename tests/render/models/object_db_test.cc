@@ -10,35 +10,20 @@
 #include <opencv2/imgcodecs.hpp>
 #include <random>
 
+#include "render/models/mesh_files.h"
 #include "render/models/object_db.h"
 #include "render/util/atomic_file.h"
 #include "render/util/error.h"
 #include "render/util/json_io.h"
+#include "tests/render/error_of.h"
 #include "tests/render/test_paths.h"
 
 namespace rdpn {
 namespace {
 namespace fs = std::filesystem;
 using nlohmann::json;
-
-void write_text(const fs::path& file, const std::string& text) {
-  std::ofstream out(file, std::ios::binary);
-  out << text;
-}
-
-template <typename F>
-void expect_error(F&& call, std::initializer_list<std::string> parts) {
-  try {
-    call();
-    ADD_FAILURE() << "no rdpn::Error thrown";
-  } catch (const Error& error) {
-    const std::string message = error.what();
-    for (const std::string& part : parts) {
-      EXPECT_NE(message.find(part), std::string::npos)
-          << "message \"" << message << "\" lacks \"" << part << "\"";
-    }
-  }
-}
+using test::expect_error;
+using test::write_text;
 
 double brute_force_diameter(const std::vector<Eigen::Vector3f>& points) {
   double best = 0;
@@ -105,7 +90,7 @@ TEST(ModelInfo, BoxDiameterAndBbox) {
   EXPECT_EQ(info.min_mm, Eigen::Vector3d(-1, -1.5, -3));
   EXPECT_EQ(info.size_mm, Eigen::Vector3d(2, 4, 6));
   EXPECT_EQ(info.bbox_centre_mm(), Eigen::Vector3d(0, 0.5, 0));
-  EXPECT_TRUE(info.symmetries_discrete.empty());
+  EXPECT_TRUE(info.symmetries.empty());
 }
 
 TEST(ModelInfo, DiameterEqualsBruteForce) {
@@ -163,10 +148,15 @@ TEST(ModelInfo, JsonRoundTripWithSymmetries) {
   info.diameter_mm = 123.456789012;
   info.min_mm = {-1.5, 2.25, -0.1};
   info.size_mm = {3, 4.5, 0.2};
-  info.symmetries_discrete =
-      json::array({json::array({-1, 0, 0, 0, 0, -1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1})});
-  info.symmetries_continuous = json::array({json{{"axis", {0, 0, 1}}, {"offset", {0, 0, 0}}}});
+  const json symmetries = {
+      {"symmetries_discrete",
+       json::array({json::array({-1, 0, 0, 0, 0, -1, 0, 0, 0, 0, 1, 2.5, 0, 0, 0, 1})})},
+      {"symmetries_continuous", json::array({json{{"axis", {0, 0, 1}}, {"offset", {0, 0, 0}}}})}};
+  read_symmetries_json(symmetries, "test", info.symmetries);
   const json entry = model_info_to_json(info);
+  // Written back as read: integers stay integers (the same bytes for a BOP file).
+  EXPECT_EQ(entry["symmetries_discrete"].dump(), symmetries["symmetries_discrete"].dump());
+  EXPECT_EQ(entry["symmetries_continuous"].dump(), symmetries["symmetries_continuous"].dump());
   for (const char* key : {"diameter", "min_x", "min_y", "min_z", "size_x", "size_y", "size_z"}) {
     EXPECT_TRUE(entry.contains(key)) << key;
   }
@@ -174,12 +164,14 @@ TEST(ModelInfo, JsonRoundTripWithSymmetries) {
   EXPECT_EQ(back.diameter_mm, info.diameter_mm);
   EXPECT_EQ(back.min_mm, info.min_mm);
   EXPECT_EQ(back.size_mm, info.size_mm);
-  EXPECT_EQ(back.symmetries_discrete, info.symmetries_discrete);
-  EXPECT_EQ(back.symmetries_continuous, info.symmetries_continuous);
+  ASSERT_EQ(back.symmetries.discrete.size(), 1u);
+  EXPECT_EQ(back.symmetries.discrete[0].transform.R, info.symmetries.discrete[0].transform.R);
+  EXPECT_EQ(back.symmetries.discrete[0].transform.t_mm, Eigen::Vector3d(0, 0, 2.5));
+  ASSERT_EQ(back.symmetries.continuous.size(), 1u);
+  EXPECT_EQ(back.symmetries.continuous[0].axis, Eigen::Vector3d::UnitZ());
   // Without symmetries the keys are left out, as BOP writes them.
   ModelInfo plain = info;
-  plain.symmetries_discrete = json::array();
-  plain.symmetries_continuous = json::array();
+  plain.symmetries = ModelSymmetries();
   EXPECT_FALSE(model_info_to_json(plain).contains("symmetries_discrete"));
   EXPECT_FALSE(model_info_to_json(plain).contains("symmetries_continuous"));
 }
@@ -237,11 +229,13 @@ TEST(ObjectDb, LoadsLmoFolderWithSymmetries) {
     EXPECT_TRUE(model.mesh.has_normals());
     EXPECT_DOUBLE_EQ(model.info.diameter_mm, shipped[std::to_string(id)]["diameter"].get<double>());
     const bool symmetric = id == 10 || id == 11;
-    EXPECT_EQ(model.info.symmetries_discrete.empty(), !symmetric) << "obj " << id;
+    EXPECT_EQ(model.info.symmetries.discrete.empty(), !symmetric) << "obj " << id;
   }
-  EXPECT_EQ(db.at(10).info.symmetries_discrete, shipped["10"]["symmetries_discrete"]);
-  EXPECT_EQ(db.at(11).info.symmetries_discrete, shipped["11"]["symmetries_discrete"]);
-  EXPECT_EQ(db.at(11).info.symmetries_discrete[0].size(), 16u);
+  for (const char* id : {"10", "11"}) {
+    json written = json::object();
+    write_symmetries_json(db.at(std::stoi(id)).info.symmetries, written);
+    EXPECT_EQ(written["symmetries_discrete"], shipped[id]["symmetries_discrete"]) << id;
+  }
   // The file's vertex list as it is: obj_000001.ply declares 5841 vertices.
   EXPECT_EQ(db.at(1).mesh.vertices_mm.size(), 5841u);
   EXPECT_EQ(db.at(1).mesh.faces.size(), 11678u);
@@ -265,7 +259,7 @@ TEST(ObjectDb, SaveLoadRoundTrip) {
   std::uniform_real_distribution<float> uniform(-20.0f, 20.0f);
   for (int i = 0; i < 300; ++i) cloud.emplace_back(uniform(rng), uniform(rng), uniform(rng));
   ObjectModel blob = make_model(12, point_mesh(cloud), 32);
-  blob.info.symmetries_continuous = json::array({json{{"axis", {0, 0, 1}}, {"offset", {0, 0, 0}}}});
+  blob.info.symmetries.continuous = {{Eigen::Vector3d::UnitZ(), Eigen::Vector3d::Zero()}};
   db.add(blob);
 
   const fs::path out = dir / "models";
@@ -285,7 +279,12 @@ TEST(ObjectDb, SaveLoadRoundTrip) {
     EXPECT_EQ(a.info.diameter_mm, b.info.diameter_mm);
     EXPECT_EQ(a.info.min_mm, b.info.min_mm);
     EXPECT_EQ(a.info.size_mm, b.info.size_mm);
-    EXPECT_EQ(a.info.symmetries_continuous, b.info.symmetries_continuous);
+    ASSERT_EQ(a.info.symmetries.continuous.size(), b.info.symmetries.continuous.size());
+    for (size_t i = 0; i < a.info.symmetries.continuous.size(); ++i) {
+      EXPECT_EQ(a.info.symmetries.continuous[i].axis, b.info.symmetries.continuous[i].axis);
+      EXPECT_EQ(a.info.symmetries.continuous[i].offset_mm,
+                b.info.symmetries.continuous[i].offset_mm);
+    }
   }
   const TriangleMesh& mesh = back.at(3).mesh;
   EXPECT_EQ(mesh.colors, textured.colors);

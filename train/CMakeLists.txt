@@ -40,7 +40,8 @@ rdpn_layer(train/model rdpn_train_model
 # training: configuration, dataset index, loader, losses, optimiser, trainer, checkpoints.
 rdpn_layer(train/training rdpn_train_training
   SOURCES training/checkpoint.cc training/config.cc training/dataset.cc training/head_maps.cc
-          training/loader.cc training/loss_plot.cc training/losses.cc training/optimizer.cc training/trainer.cc
+          training/loader.cc training/loss_plot.cc training/losses.cc training/optimizer.cc
+          training/tensor_checksum.cc training/trainer.cc
   DEPENDS train/model
   LINK yaml-cpp
   PRIVATE_LINK Threads::Threads TBB::tbb)

@@ -10,6 +10,7 @@
 #include "render/cli/commands.h"
 #include "render/dataset/dataset_labels.h"
 #include "render/util/error.h"
+#include "render/util/folder_name.h"
 #include "render/util/progress.h"
 
 namespace rdpn::cli {
@@ -56,6 +57,11 @@ Command add_labels_command(CLI::App& app) {
     if (args->threads > 0) {
       limit = std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism,
                                                     args->threads);
+    }
+    // The split is a folder of the dataset: never a path out of it.
+    if (!is_plain_folder_name(options.split)) {
+      throw_input_error("--split", "", "a folder name of the dataset (letters, digits, _ - .)",
+                        "'" + options.split + "'");
     }
     DatasetLabeler labeler(options);
     Progress progress("labels", static_cast<long>(labeler.image_count()), "images");

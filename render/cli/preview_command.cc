@@ -19,9 +19,11 @@ Command add_preview_command(CLI::App& app) {
   command->add_option("--split", options->split, "Split name")->required();
   command->add_option("--out", *out, "Sheet image (.png or .jpg)")->required();
   command->add_option("--images", options->images, "Frames (rows), spread over the split")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(CLI::Range(1, 1000));
   command->add_option("--width", options->tile_width, "Width of each tile, pixels")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(CLI::Range(16, 4096));
   return [options, out]() {
     write_contact_sheet(*out, *options);
     std::printf("contact sheet: %s\n", out->c_str());

@@ -56,6 +56,12 @@ int render(const Recipe& recipe, const RecipeRunOptions& run) {
   std::printf("rendered %d scenes (%d images), skipped %d complete scenes: %s\n",
               summary.scenes_rendered, summary.images, summary.scenes_skipped,
               (run.dataset_dir / recipe.split).c_str());
+  if (summary.scenes_busy > 0) {
+    std::printf(
+        "left %d scenes that another run is rendering into the same folder (their .lock-* "
+        "files are held); run again when it is done\n",
+        summary.scenes_busy);
+  }
   return rdpn::kExitOk;
 }
 
@@ -139,7 +145,8 @@ Command add_scenes_command(CLI::App& app) {
       ->capture_default_str();
   command->add_option("--obj-ids", d.obj_ids, "Flying: objects to use (default: all)");
   command->add_option("--seed", d.seed, "Master seed (overrides the recipe's)")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
   command->add_option("--depth-scale", d.depth_scale, "Flying: depth_mm = PNG value * depth_scale")
       ->capture_default_str();
   command

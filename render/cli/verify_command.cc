@@ -59,7 +59,8 @@ Command add_verify_command(CLI::App& app) {
   command->add_option("--max-examples", v.max_examples, "Failures listed per check")
       ->capture_default_str();
   command->add_option("--decode-tol", v.decode_tol_mm, "mm: |anchor[region-1] + residual - obj|")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
   command
       ->add_option("--geometry-tol", v.geometry_tol_mm,
                    "mm: |R obj + t - backproject(label depth)|")

@@ -25,6 +25,10 @@ fs::path temporary_scene_dir(const fs::path& split_dir, int scene_id) {
 
 }  // namespace
 
+fs::path scene_lock_file(const fs::path& split_dir, int scene_id) {
+  return split_dir / (".lock-" + zero_padded6(scene_id));
+}
+
 bool scene_is_complete(const fs::path& split_dir, int scene_id) {
   return fs::is_directory(final_scene_dir(split_dir, scene_id));
 }

@@ -27,6 +27,10 @@ struct SceneWriterOptions {
   bool write_depth = true;   // depth/{im_id:06d}.png
 };
 
+/// The lock file of scene `scene_id` (SPLIT/.lock-{scene_id:06d}): a run holds it while it
+/// renders the scene (render/util/file_lock.h).
+std::filesystem::path scene_lock_file(const std::filesystem::path& split_dir, int scene_id);
+
 class SceneWriter {
  public:
   /// Starts scene `scene_id` of `split_dir` in a fresh temporary folder (a stale one from an

@@ -3,6 +3,7 @@
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 
 #include "render/appearance/sensor_noise.h"
@@ -11,6 +12,7 @@
 #include "render/scene/camera_sampler.h"
 #include "render/util/atomic_file.h"
 #include "render/util/error.h"
+#include "render/util/file_lock.h"
 #include "render/util/progress.h"
 #include "render/util/random.h"
 #include "render/util/seeds.h"
@@ -499,11 +501,30 @@ DatasetRunSummary render_recipe_dataset(const Recipe& recipe, const RecipeRunOpt
       pending.push_back(scene_id);
     }
   }
+  // A scene is rendered under its lock: another run on the same folder (an overlapping shard, a
+  // second command by mistake) skips the scenes this one holds, and the other way round.
+  std::atomic<int> rendered{0}, busy{0}, done_meanwhile{0};
   tbb::parallel_for(
       size_t{0}, pending.size(),
-      [&](size_t i) { renderer.render_scene(split_dir, pending[i], progress); },
+      [&](size_t i) {
+        const int scene_id = pending[i];
+        const std::optional<FileLock> lock =
+            FileLock::try_lock(scene_lock_file(split_dir, scene_id));
+        if (!lock) {
+          ++busy;
+        } else if (scene_is_complete(split_dir, scene_id)) {
+          ++done_meanwhile;  // the run that held the lock finished it
+        } else {
+          renderer.render_scene(split_dir, scene_id, progress);
+          ++rendered;
+          return;
+        }
+        if (progress) progress->advance(recipe.views);
+      },
       tbb::simple_partitioner());
-  summary.scenes_rendered = static_cast<int>(pending.size());
+  summary.scenes_rendered = rendered;
+  summary.scenes_skipped += done_meanwhile;
+  summary.scenes_busy = busy;
   summary.images = summary.scenes_rendered * recipe.views;
   return summary;
 }

@@ -129,6 +129,7 @@ class RecipeRenderer {
 struct DatasetRunSummary {
   int scenes_rendered = 0;
   int scenes_skipped = 0;  // already complete
+  int scenes_busy = 0;     // being rendered by another run (its lock was held): not touched
   int images = 0;          // images rendered by this run
 };
 

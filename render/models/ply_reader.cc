@@ -449,12 +449,41 @@ std::string read_whole_file(const fs::path& file) {
   }
   return bytes;
 }
+
+// The header's counts must fit the file before anything is allocated for them: each item takes at
+// least its fixed-size properties (binary) or one character and a separator per value (ascii).
+void check_counts_fit_the_file(const PlyHeader& header, size_t data_bytes,
+                               const std::string& name) {
+  double needed = 0;
+  for (const PlyElement& element : header.elements) {
+    size_t item_bytes = 0;
+    for (const PlyProperty& property : element.properties) {
+      if (header.format == PlyFormat::kAscii) {
+        item_bytes += 2;
+      } else {
+        item_bytes += ply_type_size(property.is_list ? property.count_type : property.type);
+      }
+    }
+    item_bytes = std::max<size_t>(item_bytes, 1);  // nothing is free: a bound for empty items too
+    needed += static_cast<double>(element.count) * static_cast<double>(item_bytes);
+    if (needed > static_cast<double>(data_bytes)) {
+      throw_input_error(
+          name, "element '" + element.name + "'",
+          "a count whose data fits the file's " + std::to_string(data_bytes) + " data bytes",
+          std::to_string(element.count) + " (at least " + std::to_string(item_bytes) +
+              " bytes each)");
+    }
+  }
+}
+
 }  // namespace
 
 TriangleMesh read_ply(const fs::path& file) {
   const std::string name = file.string();
   const std::string bytes = read_whole_file(file);
   const PlyHeader header = parse_ply_header(bytes, name);
+  check_counts_fit_the_file(header, bytes.size() - std::min(bytes.size(), header.data_offset),
+                            name);
   TriangleMesh mesh;
   if (header.format == PlyFormat::kAscii) {
     PlyAsciiReader reader(bytes, header.data_offset, name);

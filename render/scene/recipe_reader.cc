@@ -32,6 +32,10 @@ using yaml::resolve_path;
 using yaml::where;
 using Ctx = yaml::Context;
 
+// Images up to 16384 px a side: a frame's label buffers are then at most about 10 GB, not
+// the minutes-long allocation of a typo like 100000 x 100000.
+constexpr int kMaxImageSide = 16384;
+
 /// obj_ids: a list of positive integers, or "all" (empty).
 void read_obj_ids(const Ctx& ctx, const std::string& parent, const YAML::Node& map,
                   std::vector<int>& out) {
@@ -201,8 +205,8 @@ Intrinsics read_intrinsics(const Ctx& ctx, const std::string& path, const YAML::
   for (const char* key : {"width", "height"}) {
     if (!node[key]) fail(ctx, join(path, key), node, "the image " + std::string(key));
   }
-  read_int(ctx, path, node, "width", k.width, 1, 100000);
-  read_int(ctx, path, node, "height", k.height, 1, 100000);
+  read_int(ctx, path, node, "width", k.width, 1, kMaxImageSide);
+  read_int(ctx, path, node, "height", k.height, 1, kMaxImageSide);
   if (const YAML::Node cam_K = node["cam_K"]) {
     for (const char* key : {"fx", "fy", "cx", "cy"}) {
       if (node[key]) fail(ctx, join(path, key), node[key], "either cam_K or fx, fy, cx, cy");
@@ -240,8 +244,9 @@ void read_camera(const Ctx& ctx, const YAML::Node& node, Recipe& r) {
     if (!size.IsSequence() || size.size() != 2) fail(ctx, size_path, size, "[width, height]");
     const long long w = as_integer(ctx, size_path, size[0]);
     const long long h = as_integer(ctx, size_path, size[1]);
-    if (w < 1 || h < 1 || w > 100000 || h > 100000) {
-      fail(ctx, size_path, size, "[width, height] in pixels, each in [1, 100000]");
+    if (w < 1 || h < 1 || w > kMaxImageSide || h > kMaxImageSide) {
+      fail(ctx, size_path, size,
+           "[width, height] in pixels, each in [1, " + std::to_string(kMaxImageSide) + "]");
     }
     c.intrinsics = resize_intrinsics(c.intrinsics, static_cast<int>(w), static_cast<int>(h));
   }

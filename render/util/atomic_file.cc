@@ -18,9 +18,27 @@ fs::path temporary_path_for(const fs::path& target) {
   return target.parent_path() / name;
 }
 
+namespace {
+
+// Makes `temporary` a new empty regular file of ours: whatever stands under that name (a file a
+// killed process of the same pid left, or a link planted in a shared folder) is unlinked, never
+// followed, and the file is created exclusively.
+void create_exclusively(const fs::path& temporary, const fs::path& target) {
+  if (::unlink(temporary.c_str()) != 0 && errno != ENOENT) {
+    throw_input_error(target.string(), "", "a writable folder", std::strerror(errno));
+  }
+  const int fd =
+      ::open(temporary.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_NOFOLLOW | O_CLOEXEC, 0666);
+  if (fd < 0) throw_input_error(target.string(), "", "a writable file", std::strerror(errno));
+  ::close(fd);
+}
+
+}  // namespace
+
 void write_atomic_with(const fs::path& target, const std::function<void(const fs::path&)>& write) {
   const fs::path temporary = temporary_path_for(target);
   try {
+    create_exclusively(temporary, target);
     write(temporary);
     std::error_code error;
     fs::rename(temporary, target, error);
@@ -36,7 +54,8 @@ void write_file_atomic(const fs::path& target, std::string_view bytes) {
   // POSIX calls rather than a std::ofstream: no stream buffer, one write for the bytes (most
   // files of a dataset are a few KB, where the stream's setup is a good part of the cost).
   write_atomic_with(target, [&](const fs::path& temporary) {
-    const int fd = ::open(temporary.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0666);
+    // The file create_exclusively made; O_NOFOLLOW: never through a link swapped in since.
+    const int fd = ::open(temporary.c_str(), O_WRONLY | O_TRUNC | O_NOFOLLOW | O_CLOEXEC);
     if (fd < 0) throw_input_error(target.string(), "", "a writable file", std::strerror(errno));
     size_t done = 0;
     while (done < bytes.size()) {

@@ -14,8 +14,9 @@ std::filesystem::path temporary_path_for(const std::filesystem::path& target);
 /// Writes `bytes` to `target` atomically. Throws rdpn::Error naming the file on failure.
 void write_file_atomic(const std::filesystem::path& target, std::string_view bytes);
 
-/// Calls `write(temporary)` to produce the file, then renames it to `target`. On any exception
-/// the temporary file is removed and the exception rethrown.
+/// Creates the temporary file exclusively (an entry already under its name, even a symbolic
+/// link, is unlinked first, never followed), calls `write(temporary)` to fill it, then renames it
+/// to `target`. On any exception the temporary file is removed and the exception rethrown.
 void write_atomic_with(const std::filesystem::path& target,
                        const std::function<void(const std::filesystem::path&)>& write);
 

@@ -15,7 +15,7 @@ json read_json(const fs::path& file) {
   const std::string text = read_file(file);
   try {
     return json::parse(text);
-  } catch (const json::parse_error& error) {
+  } catch (const json::exception& error) {  // syntax, and numbers out of range (1e400)
     throw_input_error(file.string(), "", "valid JSON", error.what());
   }
 }

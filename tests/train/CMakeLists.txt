@@ -23,6 +23,7 @@ add_executable(rdpn_train_tests
   estimate/dense_pose_fit_test.cc
   eval/eval_test.cc
   model/net_test.cc
+  training/checkpoint_test.cc
   training/head_phase_test.cc
   training/losses_test.cc
   training/optimizer_test.cc

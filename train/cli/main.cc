@@ -197,12 +197,14 @@ int main(int argc, char** argv) {
                    "models for the metrics only, e.g. BOP's models_eval (default: --models)");
   eval->add_option("--out", eval_args.out, "output folder (default eval)");
   eval->add_option("--max-images", eval_args.max_images, "only the first N images");
-  eval->add_option("--visib-min", eval_args.visib_min,
-                   "targets: visib_fract >= this (default 0.1)");
+  eval->add_option("--visib-min", eval_args.visib_min, "targets: visib_fract >= this (default 0.1)")
+      ->check(CLI::Range(0.0, 1.0));
   eval->add_flag("--no-vsd", eval_args.no_vsd, "skip VSD (two renders per target)");
   eval->add_option("--overlays", eval_args.overlays, "images drawn with outlines (default 8)");
-  eval->add_option("--threads", eval_args.threads, "LibTorch threads (default 2)");
-  eval->add_option("--batch", eval_args.batch, "crops per forward pass (default 8)");
+  eval->add_option("--threads", eval_args.threads, "LibTorch threads (default 2)")
+      ->check(CLI::Range(1, 4096));
+  eval->add_option("--batch", eval_args.batch, "crops per forward pass (default 8)")
+      ->check(CLI::Range(1, 4096));
   eval->add_option("--device", eval_args.device, "cpu or cuda");
   eval->add_flag("--quiet", eval_args.quiet, "no progress bar");
   add_pose_options(eval, eval_args.pose, eval_args.dense_fit);
@@ -220,7 +222,8 @@ int main(int argc, char** argv) {
   infer->add_option("--depth-scale", infer_options.depth_scale,
                     "mm per depth unit (overrides the camera file)");
   infer->add_option("--out", infer_options.out, "output folder (default infer)");
-  infer->add_option("--threads", infer_threads, "LibTorch threads (default 2)");
+  infer->add_option("--threads", infer_threads, "LibTorch threads (default 2)")
+      ->check(CLI::Range(1, 4096));
   std::string infer_pose = "head";
   rdpn::train::DenseFitOptions infer_fit;
   add_pose_options(infer, infer_pose, infer_fit);

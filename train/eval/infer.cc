@@ -50,7 +50,14 @@ std::vector<PoseRequest> read_boxes(const fs::path& file, int width, int height,
     const std::string where = file.string() + ": entry " + std::to_string(i);
     const char* id_key = entry.contains("obj_id") ? "obj_id" : "category_id";
     PoseRequest r;
-    r.obj_id = static_cast<int>(number_at(entry, id_key, where));
+    // An integer id: 4.7 is no id, and 1e20 would not fit an int (no silent conversion).
+    const nlohmann::json* id = entry.contains(id_key) ? &entry[id_key] : nullptr;
+    if (!id || !id->is_number_integer() || id->get<long long>() < 1 ||
+        id->get<long long>() > 999999) {
+      throw_input_error(where, id_key, "an object id (an integer in [1, 999999])",
+                        id ? id->dump() : "missing");
+    }
+    r.obj_id = id->get<int>();
     if (!std::count(known.begin(), known.end(), r.obj_id))
       throw_input_error(where, id_key, "one of the trained objects (" + list_of(known) + ")",
                         std::to_string(r.obj_id));

@@ -4,6 +4,7 @@
 
 #include "render/util/atomic_file.h"
 #include "render/util/error.h"
+#include "train/training/tensor_checksum.h"
 
 namespace rdpn::train {
 namespace fs = std::filesystem;
@@ -22,7 +23,23 @@ void save_checkpoint(const fs::path& file, RdpnNet& net, const Optimizer& optimi
   std::string ids;
   for (const int id : info.obj_ids) ids += (ids.empty() ? "" : " ") + std::to_string(id);
   archive.write("obj_ids", c10::IValue(ids));
-  write_atomic_with(file, [&](const fs::path& temporary) { archive.save_to(temporary.string()); });
+  archive.write("model_checksum", c10::IValue(std::to_string(module_checksum(*net))));
+  archive.write("optimizer_checksum", c10::IValue(std::to_string(optimizer.checksum())));
+  // Serialised in memory first: LibTorch's file writer aborts the process when the disk fills;
+  // write_file_atomic reports it as an error and removes the partial temporary file.
+  std::ostringstream bytes;
+  archive.save_to(bytes);
+  write_file_atomic(file, bytes.str());
+}
+
+void remove_stale_checkpoint_temporaries(const fs::path& dir) {
+  std::error_code error;
+  for (const auto& entry : fs::directory_iterator(dir, error)) {
+    const std::string name = entry.path().filename().string();
+    const bool temporary = name.rfind(".tmp-", 0) == 0 && name.size() > 14 &&
+                           name.compare(name.size() - 14, 14, "-checkpoint.pt") == 0;
+    if (temporary) fs::remove(entry.path(), error);
+  }
 }
 
 namespace {
@@ -61,6 +78,17 @@ CheckpointInfo read_info(torch::serialize::InputArchive& archive, const fs::path
   return info;
 }
 
+// The tensors as loaded must be the tensors as saved: a flipped byte is an error, not a model.
+void check_checksum(const fs::path& file, const char* key, const c10::IValue& saved,
+                    uint64_t loaded) {
+  const std::string expected = saved.isString() ? saved.toStringRef() : std::string("?");
+  if (expected != std::to_string(loaded)) {
+    throw_input_error(file.string(), key,
+                      "the checksum written with the checkpoint (" + expected + ")",
+                      std::to_string(loaded) + ": its tensors are corrupt");
+  }
+}
+
 }  // namespace
 
 CheckpointInfo read_checkpoint_info(const fs::path& file) {
@@ -79,6 +107,14 @@ CheckpointInfo load_checkpoint(const fs::path& file, RdpnNet& net, Optimizer* op
   } catch (const c10::Error& e) {
     throw_input_error(file.string(), "model", "tensors that fit this network",
                       e.what_without_backtrace());
+  }
+  // Checkpoints written before the checksums have none: nothing to compare.
+  c10::IValue saved;
+  if (archive.try_read("model_checksum", saved)) {
+    check_checksum(file, "model_checksum", saved, module_checksum(*net));
+  }
+  if (optimizer && archive.try_read("optimizer_checksum", saved)) {
+    check_checksum(file, "optimizer_checksum", saved, optimizer->checksum());
   }
   return info;
 }

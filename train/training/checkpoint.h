@@ -1,8 +1,10 @@
 #pragma once
 // Checkpoints: one LibTorch archive holding the model (parameters and BatchNorm buffers), the
 // optimiser's whole state, the step, the resolved configuration (YAML) and the hashes of the
-// anchors and models it was trained with. Written atomically (temporary file, then rename), so
-// an interrupted write leaves the previous checkpoint intact.
+// anchors and models it was trained with, and checksums of the model's and the optimiser's
+// tensors (verified on load: a corrupt tensor is an error). Serialised in memory, then written
+// atomically (temporary file, then rename), so an interrupted or failed write (a full disk)
+// leaves the previous checkpoint intact and no partial file.
 #include <cstdint>
 #include <filesystem>
 #include <string>
@@ -23,10 +25,12 @@ struct CheckpointInfo {
 void save_checkpoint(const std::filesystem::path& file, RdpnNet& net, const Optimizer& optimizer,
                      const CheckpointInfo& info);
 /// Loads into `net` (and `optimizer` when given); throws rdpn::Error naming the file when it is
-/// missing, unreadable or does not fit the network.
+/// missing, unreadable, does not fit the network or its tensors do not match their checksums.
 CheckpointInfo load_checkpoint(const std::filesystem::path& file, RdpnNet& net,
                                Optimizer* optimizer);
 /// Only the metadata (step, config, hashes).
 CheckpointInfo read_checkpoint_info(const std::filesystem::path& file);
+/// Removes the temporary checkpoint files (".tmp-PID-checkpoint.pt") a killed run left in `dir`.
+void remove_stale_checkpoint_temporaries(const std::filesystem::path& dir);
 
 }  // namespace rdpn::train

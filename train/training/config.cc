@@ -13,6 +13,23 @@ namespace {
 
 using yaml::Section;
 
+// A copy of `node` without positions: a --set value has no line in the file, and errors about it
+// must not name one.
+YAML::Node without_marks(const YAML::Node& node) {
+  if (node.IsScalar()) return YAML::Node(node.Scalar());
+  if (node.IsSequence()) {
+    YAML::Node list(YAML::NodeType::Sequence);
+    for (const YAML::Node& item : node) list.push_back(without_marks(item));
+    return list;
+  }
+  if (node.IsMap()) {
+    YAML::Node map(YAML::NodeType::Map);
+    for (const auto& item : node) map[item.first.Scalar()] = without_marks(item.second);
+    return map;
+  }
+  return YAML::Node();
+}
+
 // --set section.key=value: the value (YAML syntax) replaces or adds that key in the tree.
 void apply_override(YAML::Node& root, const std::string& text, const std::string& where) {
   const size_t equals = text.find('=');
@@ -21,7 +38,7 @@ void apply_override(YAML::Node& root, const std::string& text, const std::string
   const std::string path = text.substr(0, equals);
   YAML::Node value;
   try {
-    value = YAML::Load(text.substr(equals + 1));
+    value = without_marks(YAML::Load(text.substr(equals + 1)));
   } catch (const YAML::Exception& e) {
     throw_input_error(where, "--set " + path, "a YAML value", e.what());
   }
@@ -175,7 +192,7 @@ void read_optim(Section s, OptimizerOptions& o, ScheduleOptions& schedule) {
 
 void read_head(Section s, HeadPhaseConfig& h) {
   s.get("steps", h.steps, 0, kInt64Max);
-  s.get("batch_size", h.batch_size, 1, 1000000);
+  s.get("batch_size", h.batch_size, 1, 4096);
   s.get("lr", h.lr, std::numeric_limits<double>::min(), 1e6);
   s.get("warmup_steps", h.warmup_steps, 0, kInt64Max);
   s.get_choice("poses", "random", "dataset", h.random_rotations);
@@ -198,7 +215,7 @@ void read_head(Section s, HeadPhaseConfig& h) {
 
 void read_run(Section s, RunConfig& r, int64_t head_steps) {
   s.get("steps", r.steps, 0, kInt64Max);
-  s.get("batch_size", r.batch_size, 1, 1000000);
+  s.get("batch_size", r.batch_size, 1, 4096);
   s.get("seed", r.seed);
   s.get("threads", r.threads, 1, 4096);
   s.get("interop_threads", r.interop_threads, 1, 4096);

@@ -41,11 +41,21 @@ void set_label_maps(const LabelImage& labels, Frame* frame) {
 
 Dataset::Dataset(const DataConfig& data, const ObjectTableOptions& table_options) : data_(data) {
   if (data_.splits.empty()) throw_input_error("", "data.splits", "at least one BOP split", "none");
+  // Every split first: a missing split is reported as itself, not as a missing models folder.
+  for (const std::string& split : data_.splits) {
+    if (!fs::is_directory(split_folder(split)))
+      throw_input_error("", "data.splits", "BOP split folders", "'" + split + "' (no such folder)");
+  }
   const fs::path models = data_.models.empty()
                               ? split_folder(data_.splits[0]).parent_path() / "models"
                               : fs::path(data_.models);
   db_ = ObjectDb::load(models, table_options.anchors);
   const std::set<int> wanted(data_.obj_ids.begin(), data_.obj_ids.end());
+  for (const int obj_id : wanted) {
+    if (!db_.contains(obj_id))
+      throw_input_error(models.string(), "data.obj_ids", "ids of objects in this models folder",
+                        std::to_string(obj_id));
+  }
   std::set<int> used;
   bool need_renderer = false;
   for (size_t split = 0; split < data_.splits.size(); ++split) {

@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "render/util/error.h"
+#include "train/training/tensor_checksum.h"
 
 namespace rdpn::train {
 
@@ -112,6 +113,18 @@ void Optimizer::save(torch::serialize::OutputArchive& archive) const {
     archive.write(key + "exp_avg_sq", state_[i].exp_avg_sq, true);
     if (state_[i].slow.defined()) archive.write(key + "slow", state_[i].slow, true);
   }
+}
+
+uint64_t Optimizer::checksum() const {
+  uint64_t hash = 0xCBF29CE484222325ull;
+  fold_tensor(hash, "optimizer/step", torch::tensor(step_, torch::kInt64));
+  for (size_t i = 0; i < state_.size(); ++i) {
+    const std::string key = "optimizer/" + std::to_string(i) + "/";
+    fold_tensor(hash, key + "exp_avg", state_[i].exp_avg);
+    fold_tensor(hash, key + "exp_avg_sq", state_[i].exp_avg_sq);
+    fold_tensor(hash, key + "slow", state_[i].slow);
+  }
+  return hash;
 }
 
 void Optimizer::load(torch::serialize::InputArchive& archive) {

@@ -52,6 +52,8 @@ class Optimizer {
   void save(torch::serialize::OutputArchive& archive) const;
   /// Restores what save() wrote; throws rdpn::Error if it does not match these parameters.
   void load(torch::serialize::InputArchive& archive);
+  /// A checksum of the whole state save() writes (tensor_checksum.h).
+  uint64_t checksum() const;
 
  private:
   struct State {

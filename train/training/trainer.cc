@@ -383,6 +383,7 @@ class TrainingRun {
 FitResult fit(const TrainConfig& config, const FitOptions& options) {
   set_torch_threads(config.run.threads, config.run.interop_threads);
   ensure_writable_directory(config.run.out);
+  remove_stale_checkpoint_temporaries(config.run.out);
   TrainingRun run(config, options);
   if (options.resume) {
     run.resume();

@@ -61,6 +61,28 @@ TEST_F(Cli, ScenesRendersACompleteSplit) {
   }
 }
 
+// A split is one folder of the output: "../x" or an absolute path would write outside --out.
+TEST_F(Cli, SplitNamesThatLeaveTheOutputFolderAreRefused) {
+  const fs::path out = dir_ / "data" / "inner";
+  for (const std::string& split : {std::string("../escaped"), (dir_ / "absolute").string()}) {
+    const Outcome scenes = run("scenes --models " + (dir_ / "models").string() + " --out " +
+                               out.string() + " --split " + split + " --scenes 1 --views 1");
+    EXPECT_EQ(scenes.exit_code, 2) << scenes.output;
+    EXPECT_NE(scenes.output.find("--split"), std::string::npos) << scenes.output;
+    const Outcome labels = run("labels --dataset " + out.string() + " --split " + split +
+                               " --models " + (dir_ / "models").string());
+    EXPECT_EQ(labels.exit_code, 2) << labels.output;
+    EXPECT_NE(labels.output.find("--split"), std::string::npos) << labels.output;
+  }
+  EXPECT_FALSE(fs::exists(dir_ / "data" / "escaped"));
+  // A negative seed is no seed (it used to wrap around to 2^64 - 1).
+  const Outcome seed = run("scenes --models " + (dir_ / "models").string() + " --out " +
+                           out.string() + " --seed -1 --scenes 1 --views 1");
+  EXPECT_EQ(seed.exit_code, 2) << seed.output;
+  EXPECT_NE(seed.output.find("--seed"), std::string::npos) << seed.output;
+  EXPECT_FALSE(fs::exists(dir_ / "absolute"));
+}
+
 TEST_F(Cli, MissingModelsFolderIsAClearError) {
   const fs::path missing = dir_ / "no-such-models";
   const Outcome outcome =

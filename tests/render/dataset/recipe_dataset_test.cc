@@ -22,6 +22,7 @@
 #include "render/io/label_file.h"
 #include "render/models/object_db.h"
 #include "render/scene/recipe_reader.h"
+#include "render/util/file_lock.h"
 #include "tests/render/test_meshes.h"
 #include "tests/render/test_paths.h"
 
@@ -230,6 +231,32 @@ TEST_F(RecipeDataset, NoiseFreeOutputPassesVerifyAndNoiseStaysOutOfTheLabels) {
   int differ = 0;
   for (size_t i = 0; i < png.size(); ++i) differ += std::abs(png[i] - b.depth_mm[i]) > 0.1f;
   EXPECT_GT(differ, 20);
+}
+
+// Two runs on one folder: a scene whose lock another run holds is left to it, untouched, and a
+// later run completes it with the same bytes as a run alone.
+TEST_F(RecipeDataset, ScenesAnotherRunHoldsAreLeftToIt) {
+  ASSERT_EQ(run(scenes(dir_ / "alone", "--scenes 0:1")), 0);
+  const fs::path split = dir_ / "shared" / "train_pbr";
+  fs::create_directories(split);
+  RecipeRunOptions options;
+  options.dataset_dir = dir_ / "shared";
+  options.first_scene = 0;
+  options.last_scene = 1;
+  {
+    const std::optional<FileLock> other_run = FileLock::try_lock(scene_lock_file(split, 1));
+    ASSERT_TRUE(other_run.has_value());
+    const DatasetRunSummary summary = render_recipe_dataset(recipe(), options);
+    EXPECT_EQ(summary.scenes_rendered, 1);
+    EXPECT_EQ(summary.scenes_busy, 1);
+    EXPECT_FALSE(fs::exists(split / "000001"));
+    EXPECT_FALSE(fs::exists(split / ".tmp-000001"));
+  }
+  const DatasetRunSummary second = render_recipe_dataset(recipe(), options);
+  EXPECT_EQ(second.scenes_rendered, 1);
+  EXPECT_EQ(second.scenes_skipped, 1);
+  EXPECT_FALSE(fs::exists(scene_lock_file(split, 1))) << "a lock file outlived its run";
+  expect_same_tree(dir_ / "alone", dir_ / "shared");
 }
 
 TEST_F(RecipeDataset, ContactSheetHasARowPerFrame) {

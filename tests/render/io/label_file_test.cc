@@ -69,8 +69,9 @@ LabelImage sample_labels(int width, int height, unsigned seed) {
   labels.obj_y[0] = std::numeric_limits<float>::denorm_min();
   labels.obj_z[0] = std::numeric_limits<float>::max();
   labels.res_x[0] = -std::numeric_limits<float>::max();
-  labels.instance[1] = std::numeric_limits<uint32_t>::max();
-  labels.region[1] = 0x80000001u;
+  const size_t second = labels.instance.size() > 1 ? 1 : 0;  // a 1 x 1 image has one pixel
+  labels.instance[second] = std::numeric_limits<uint32_t>::max();
+  labels.region[second] = 0x80000001u;
   return labels;
 }
 

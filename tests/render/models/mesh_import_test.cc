@@ -381,8 +381,23 @@ TEST(MeshImportErrors, TruncatedBinaryPly) {
       "vertex_indices\nend_header\n";
   for (int i = 0; i < 5; ++i) append(ply, 1.0f);  // 5 of the 9 floats
   write_text(dir / "truncated.ply", ply);
+  // The header's counts do not fit the bytes: refused before any vertex is read.
   expect_error([&] { import_mesh(dir / "truncated.ply"); },
-               {"truncated.ply", "vertex data", "expected", "end of file"});
+               {"truncated.ply", "element 'vertex'", "fits the file's 20 data bytes", "found 3"});
+}
+
+TEST(MeshImportErrors, HugeCountsInTheHeaderAreRefusedBeforeAllocating) {
+  const fs::path dir = test::fresh_temp_dir();
+  for (const char* format : {"binary_little_endian", "ascii"}) {
+    std::string ply = std::string("ply\nformat ") + format +
+                      " 1.0\nelement vertex 1000000000000\nproperty float x\nproperty float y\n"
+                      "property float z\nelement face 1000000000000\nproperty list uchar int "
+                      "vertex_indices\nend_header\n";
+    for (int i = 0; i < 9; ++i) append(ply, 1.0f);
+    write_text(dir / "huge.ply", ply);
+    expect_error([&] { import_mesh(dir / "huge.ply"); },
+                 {"huge.ply", "element 'vertex'", "fits the file", "found 1000000000000"});
+  }
 }
 
 TEST(MeshImportErrors, TruncatedAsciiPly) {

@@ -151,6 +151,9 @@ TEST(RecipeValidation, WrongTypesAndRangesAreErrors) {
   EXPECT_ERROR_MENTIONS(std::string(kMinimal) + "camera: {elevation_deg: [-10, 40]}\n",
                         "camera.elevation_deg", "0 <= min");
   EXPECT_ERROR_MENTIONS(std::string(kMinimal) + "render: {spp: 0}\n", "render.spp");
+  // A typo of a size is refused before minutes of allocation.
+  EXPECT_ERROR_MENTIONS(std::string(kMinimal) + "camera: {image_size: [100000, 100000]}\n",
+                        "camera.image_size", "each in [1, 16384]");
   EXPECT_ERROR_MENTIONS(std::string(kMinimal) + "render: {shading: simple, spp: 4}\n", "render.spp",
                         "only with shading: pbr");
   EXPECT_ERROR_MENTIONS(std::string(kMinimal) + "render: {labels: maybe}\n", "render.labels",

@@ -25,6 +25,17 @@ TEST(JsonIoRead, MalformedJsonNamesTheFile) {
   EXPECT_NE(message.find("expected valid JSON"), std::string::npos) << message;
 }
 
+TEST(JsonIoRead, ANumberBeyondDoubleIsABadInputNamingTheFile) {
+  const fs::path dir = test::fresh_temp_dir();
+  write_text(dir / "scene_gt.json", R"({"0": [{"cam_t_m2c": [1e400, 0, 0]}]})");
+  try {
+    read_json(dir / "scene_gt.json");
+    ADD_FAILURE() << "no error";
+  } catch (const Error& error) {
+    EXPECT_NE(std::string(error.what()).find("scene_gt.json"), std::string::npos) << error.what();
+  }
+}
+
 TEST(JsonIoRead, MissingFileNamesTheFile) {
   const fs::path file = test::fresh_temp_dir() / "absent.json";
   const std::string message = test::error_of([&] { read_json(file); });

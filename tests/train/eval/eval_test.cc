@@ -384,6 +384,23 @@ TEST(Cli, EvalAndInferWithATinyCheckpoint) {
   std::ofstream(dir / "unknown.json") << bad.dump();
   EXPECT_NE(run(base + camera + " --boxes " + (dir / "unknown.json").string(), &output), 0);
   EXPECT_NE(output.find("999"), std::string::npos) << output;
+  for (const nlohmann::json& id : {nlohmann::json(4.7), nlohmann::json(1e20)}) {
+    bad = boxes;
+    bad[0]["obj_id"] = id;  // not an id, and no silent conversion to one
+    std::ofstream(dir / "not_an_id.json") << bad.dump();
+    EXPECT_EQ(run(base + camera + " --boxes " + (dir / "not_an_id.json").string(), &output), 2);
+    EXPECT_NE(output.find("obj_id: expected an object id"), std::string::npos) << output;
+  }
+  // Counts and fractions out of their range are refused by the flags themselves.
+  for (const char* flag : {" --threads 0", " --batch 0", " --visib-min 2"}) {
+    EXPECT_EQ(
+        run(train + " eval --checkpoint " + checkpoint.string() + " --dataset " + data.string() +
+                " --split train_synt --out " + (dir / "eval_bad").string() + " --quiet" + flag,
+            &output),
+        2)
+        << flag;
+    EXPECT_EQ(output.find("internal error"), std::string::npos) << output;
+  }
   bad = boxes;
   bad[0]["bbox"] = {5000, 10, 20, 20};
   std::ofstream(dir / "outside.json") << bad.dump();

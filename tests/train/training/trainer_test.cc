@@ -77,10 +77,31 @@ TEST(Dataset, AKOtherThanTheModelsFoldersAnchorsJsonIsAnErrorUnlessRecomputed) {
   EXPECT_EQ(dataset.objects().anchors_norm.size(1), 16);
 }
 
-TEST(Config, RepeatedKeysAndTyposNameTheLine) {
-  const auto message = [](const std::string& yaml) {
+TEST(Dataset, AMissingSplitAndAnUnknownObjectAreNamedAsSuch) {
+  const auto message = [](const TrainConfig& c) {
     try {
-      parse_config(yaml, "my.yaml");
+      const Dataset dataset(c.data, c.object_table_options());
+    } catch (const Error& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  TrainConfig c = test::tiny_config(test::fresh_dir());
+  c.data.splits.push_back("/no/such/dataset/train_pbr");
+  const std::string split = message(c);
+  EXPECT_NE(split.find("data.splits"), std::string::npos) << split;
+  EXPECT_NE(split.find("/no/such/dataset/train_pbr"), std::string::npos) << split;
+  c = test::tiny_config(test::fresh_dir());
+  c.data.obj_ids = {42};
+  const std::string object = message(c);
+  EXPECT_NE(object.find("data.obj_ids: expected ids of objects"), std::string::npos) << object;
+  EXPECT_NE(object.find("found 42"), std::string::npos) << object;
+}
+
+TEST(Config, RepeatedKeysAndTyposNameTheLine) {
+  const auto message = [](const std::string& yaml, const std::vector<std::string>& sets = {}) {
+    try {
+      parse_config(yaml, "my.yaml", sets);
     } catch (const Error& e) {
       return std::string(e.what());
     }
@@ -92,6 +113,10 @@ TEST(Config, RepeatedKeysAndTyposNameTheLine) {
   const std::string typo = message("optim:\n  lr: 0.001\n  warmup_step: 5\n");
   EXPECT_NE(typo.find("optim.warmup_step (line 3)"), std::string::npos) << typo;
   EXPECT_NE(typo.find("did you mean 'warmup_steps'"), std::string::npos) << typo;
+  const std::string overridden = message("", {"train.threads=0"});  // a --set has no line
+  EXPECT_NE(overridden.find("train.threads: expected an integer in [1, 4096]"), std::string::npos)
+      << overridden;
+  EXPECT_EQ(overridden.find("(line"), std::string::npos) << overridden;
   const std::string range = message("train: {threads: 0}");
   EXPECT_NE(range.find("train.threads (line 1): expected an integer in [1, 4096], found '0'"),
             std::string::npos)

@@ -25,11 +25,6 @@ bool contains(const std::string& text, const std::string& part) {
   return text.find(part) != std::string::npos;
 }
 
-void write_bytes(const fs::path& file, const std::string& bytes) {
-  std::ofstream out(file, std::ios::binary);
-  out << bytes;
-}
-
 TEST(ImageIoDepth, QuantisationRoundsHalfAwayFromZero) {
   // Exact binary values, so the halves are exact: value = depth_mm / 0.25.
   const std::vector<float> depth = {0.0f, 0.125f,    0.12f,     0.375f,   1.0f,
@@ -168,17 +163,17 @@ TEST(ImageIoErrors, ReadMissingOrUndecodable) {
   std::string message = test::error_of([&] { read_image(dir / "absent.png"); });
   EXPECT_TRUE(contains(message, (dir / "absent.png").string())) << message;
   EXPECT_TRUE(contains(message, "no such file")) << message;
-  write_bytes(dir / "garbage.png", "not a png at all");
+  test::write_text(dir / "garbage.png", "not a png at all");
   message = test::error_of([&] { read_image(dir / "garbage.png"); });
   EXPECT_TRUE(contains(message, (dir / "garbage.png").string())) << message;
   EXPECT_TRUE(contains(message, "decode")) << message;
-  write_bytes(dir / "empty.png", "");
+  test::write_text(dir / "empty.png", "");
   EXPECT_THROW(read_image(dir / "empty.png"), Error);
 }
 
 TEST(ImageIoErrors, UnwritableFolderLeavesNothing) {
   const fs::path dir = test::fresh_temp_dir();
-  write_bytes(dir / "regular_file", "not a folder");
+  test::write_text(dir / "regular_file", "not a folder");
   const fs::path file = dir / "regular_file" / "000000.png";
   const std::string message =
       test::error_of([&] { write_image(file, cv::Mat(4, 4, CV_16UC1, cv::Scalar(7))); });
@@ -432,7 +427,7 @@ TEST(GrayPng, CorruptFilesNameTheFileAndTheProblem) {
                                  &problem));
     EXPECT_TRUE(contains(problem, problem_text)) << problem;
     const fs::path file = dir / ("corrupt" + std::to_string(index++) + ".png");
-    write_bytes(file, bytes);
+    test::write_text(file, bytes);
     const std::string message = test::error_of([&] { read_image(file); });
     EXPECT_TRUE(contains(message, file.string())) << message;
     EXPECT_TRUE(contains(message, problem_text)) << message;
@@ -440,7 +435,7 @@ TEST(GrayPng, CorruptFilesNameTheFileAndTheProblem) {
   // Every truncation of a good file is an error naming the file, never a wrong image.
   const fs::path file = dir / "cut.png";
   for (size_t size = 0; size + 1 < good.size(); size += 7) {
-    write_bytes(file, good.substr(0, size));
+    test::write_text(file, good.substr(0, size));
     EXPECT_TRUE(contains(test::error_of([&] { read_image(file); }), file.string())) << size;
   }
 }

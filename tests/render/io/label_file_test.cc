@@ -35,11 +35,6 @@ bool contains(const std::string& text, const std::string& part) {
   return text.find(part) != std::string::npos;
 }
 
-void write_bytes(const fs::path& file, const std::string& bytes) {
-  std::ofstream out(file, std::ios::binary);
-  out << bytes;
-}
-
 /// A label image with every kind of value: a disc of instance 1, a box of instance 2, random
 /// floats including negative zero, tiny, huge and negative values, uints up to 2^32 - 1.
 LabelImage sample_labels(int width, int height, unsigned seed) {
@@ -294,7 +289,7 @@ TEST(LabelFileErrors, MissingFile) {
 
 TEST(LabelFileErrors, NotAnExrFile) {
   const fs::path file = test::fresh_temp_dir() / "text.exr";
-  write_bytes(file, "this is not an OpenEXR image\n");
+  test::write_text(file, "this is not an OpenEXR image\n");
   const std::string message = test::error_of([&] { read_label_exr(file); });
   EXPECT_TRUE(contains(message, file.string())) << message;
   EXPECT_TRUE(contains(message, "OpenEXR")) << message;
@@ -304,7 +299,7 @@ TEST(LabelFileErrors, TruncatedFile) {
   const fs::path file = test::fresh_temp_dir() / "cut.exr";
   write_label_exr(file, sample_labels(64, 48, 10));
   const std::string bytes = read_file(file);
-  write_bytes(file, bytes.substr(0, bytes.size() / 2));
+  test::write_text(file, bytes.substr(0, bytes.size() / 2));
   const std::string message = test::error_of([&] { read_label_exr(file); });
   EXPECT_TRUE(contains(message, file.string())) << message;
 }
@@ -320,7 +315,7 @@ fs::path edited_label_file(const std::string& channel,
   const size_t at = bytes.find(std::string(channel) + '\0', header.channels_offset);
   EXPECT_NE(at, std::string::npos);
   edit(bytes, at);
-  write_bytes(file, bytes);
+  test::write_text(file, bytes);
   return file;
 }
 
@@ -354,7 +349,7 @@ TEST(LabelFileErrors, WrongSize) {
 
 TEST(LabelFileErrors, UnwritableFolderLeavesNothing) {
   const fs::path dir = test::fresh_temp_dir();
-  write_bytes(dir / "regular_file", "not a folder");
+  test::write_text(dir / "regular_file", "not a folder");
   const fs::path file = dir / "regular_file" / "000000.exr";
   const std::string message =
       test::error_of([&] { write_label_exr(file, sample_labels(8, 8, 1)); });

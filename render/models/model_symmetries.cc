@@ -3,6 +3,7 @@
 #include <Eigen/Geometry>
 #include <cmath>
 
+#include "render/models/json_shape.h"
 #include "render/util/error.h"
 
 namespace rdpn {
@@ -11,14 +12,6 @@ namespace {
 using nlohmann::json;
 
 constexpr double kRigidTolerance = 1e-3;  // BOP files store rotations to ~6 digits
-
-// What a value is, for "found ...", as object_db.cc says it.
-std::string shape_of(const json& value) {
-  if (value.is_array()) return "an array of " + std::to_string(value.size()) + " elements";
-  std::string dumped = value.dump();
-  if (dumped.size() > 60) dumped = dumped.substr(0, 57) + "...";
-  return std::string(value.type_name()) + " " + dumped;
-}
 
 // `count` finite numbers, or an error naming `where`.
 std::vector<double> numbers(const json& value, size_t count, const std::string& where,

@@ -9,6 +9,7 @@
 #include <exception>
 #include <sstream>
 
+#include "render/models/json_shape.h"
 #include "render/models/mesh_files.h"
 #include "render/util/atomic_file.h"
 #include "render/util/error.h"
@@ -22,13 +23,6 @@ namespace {
 
 std::string quoted(const std::string& text) {
   return "\"" + text + "\"";
-}
-
-std::string shape_of(const json& value) {
-  if (value.is_array()) return "an array of " + std::to_string(value.size()) + " elements";
-  std::string dumped = value.dump();
-  if (dumped.size() > 60) dumped = dumped.substr(0, 57) + "...";
-  return std::string(value.type_name()) + " " + dumped;
 }
 
 // An array of exactly n finite numbers, or an error naming `where` and `what`.

@@ -42,7 +42,7 @@ rdpn_layer(train/training rdpn_train_training
   SOURCES training/checkpoint.cc training/config.cc training/dataset.cc training/head_maps.cc
           training/loader.cc training/loss_plot.cc training/losses.cc training/optimizer.cc
           training/tensor_checksum.cc training/trainer.cc
-  DEPENDS train/model
+  DEPENDS train/model render/appearance
   LINK yaml-cpp
   PRIVATE_LINK Threads::Threads TBB::tbb)
 # estimate: pose estimators (the network and its decoding, the depth fit, the baseline).

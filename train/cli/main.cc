@@ -61,6 +61,7 @@ struct EvalArgs {
   std::string device = "cpu";
   rdpn::train::DenseFitOptions dense_fit;
   std::string pose = "head";
+  std::string head_maps = "decoder";
 };
 
 int run_eval(const EvalArgs& a) {
@@ -87,6 +88,10 @@ int run_eval(const EvalArgs& a) {
     net_options.device = a.device;
     net_options.dense_fit = a.dense_fit;
     net_options.dense_fit.source = rdpn::train::parse_pose_source(a.pose, "--pose");
+    net_options.head_on_exact_maps = a.head_maps == "exact";
+    if (net_options.head_on_exact_maps && !a.detections.empty())
+      rdpn::throw_input_error("", "--head-maps", "ground-truth boxes with exact (no --detections)",
+                              "--detections " + a.detections);
     estimator = std::make_unique<rdpn::train::NetworkEstimator>(net_options);
   }
   const rdpn::train::EvalResult result = rdpn::train::evaluate(*estimator, options);
@@ -208,6 +213,11 @@ int main(int argc, char** argv) {
   eval->add_option("--device", eval_args.device, "cpu or cuda");
   eval->add_flag("--quiet", eval_args.quiet, "no progress bar");
   add_pose_options(eval, eval_args.pose, eval_args.dense_fit);
+  eval->add_option("--head-maps", eval_args.head_maps,
+                   "what the pose head reads: decoder (its maps, default) or exact (a diagnostic: "
+                   "the maps of the ground truth, rendered; separates the head's error from the "
+                   "decoder's)")
+      ->check(CLI::IsMember({"decoder", "exact"}));
 
   rdpn::train::InferOptions infer_options;
   std::string infer_checkpoint;

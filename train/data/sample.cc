@@ -7,6 +7,21 @@
 
 namespace rdpn::train {
 
+void set_frame_labels(const LabelImage& labels, Frame* frame) {
+  const int w = labels.width, h = labels.height;
+  frame->instance = cv::Mat(h, w, CV_32F);
+  frame->obj_xyz = cv::Mat(h, w, CV_32FC3);
+  for (int v = 0; v < h; ++v) {
+    float* inst = frame->instance.ptr<float>(v);
+    cv::Vec3f* xyz = frame->obj_xyz.ptr<cv::Vec3f>(v);
+    for (int u = 0; u < w; ++u) {
+      const size_t i = static_cast<size_t>(v) * w + u;
+      inst[u] = static_cast<float>(labels.instance[i]);
+      xyz[u] = cv::Vec3f(labels.obj_x[i], labels.obj_y[i], labels.obj_z[i]);
+    }
+  }
+}
+
 torch::Tensor to_chw(const cv::Mat& image) {
   RDPN_CHECK(image.depth() == CV_32F && image.isContinuous());
   return torch::from_blob(image.data, {image.rows, image.cols, image.channels()}, torch::kFloat32)

@@ -20,6 +20,7 @@
 
 #include "render/geometry/camera.h"
 #include "render/io/bop_io.h"
+#include "render/io/label_file.h"
 #include "render/util/random.h"
 #include "train/data/augment.h"
 #include "train/data/crop.h"
@@ -36,6 +37,9 @@ struct Frame {
   Intrinsics k;
   std::vector<GtInstance> gt;
 };
+
+/// frame->instance and frame->obj_xyz from the maps of `labels` (rendered or read from a file).
+void set_frame_labels(const LabelImage& labels, Frame* frame);
 
 struct SampleOptions {
   int input_size = 256;

@@ -10,6 +10,7 @@
 #include "train/data/pose_encoding.h"
 #include "train/model/torch_threads.h"
 #include "train/training/checkpoint.h"
+#include "train/training/head_maps.h"
 #include "train/training/loader.h"
 
 namespace rdpn::train {
@@ -82,6 +83,10 @@ NetworkEstimator::NetworkEstimator(const NetworkEstimatorOptions& options) : opt
   load_checkpoint(options.checkpoint, net_, nullptr);
   net_->to(device_);
   net_->eval();
+  if (options.head_on_exact_maps) {
+    exact_renderer_ = std::make_unique<LabelRenderer>(db_);
+    neighbours_ = neighbour_anchors(table_);
+  }
 }
 
 NetworkEstimator::~NetworkEstimator() = default;
@@ -106,7 +111,12 @@ std::vector<PoseResult> NetworkEstimator::estimate(const RgbdImage& image,
     const NetInput input{cpu_input.rgb.to(device_), cpu_input.xyz_fuse.to(device_),
                          cpu_input.xyz_out.to(device_), cpu_input.uv.to(device_),
                          cpu_input.anchors.to(device_)};
-    const NetOutput out = net_->forward(input);
+    NetOutput out = net_->forward(input);
+    if (options_.head_on_exact_maps) {
+      const NetOutput exact = head_on_exact_maps(image, requests, first, last);
+      out.rot6d = exact.rot6d;
+      out.site = exact.site;
+    }
     const torch::Tensor rot_allo = rotation_from_6d(out.rot6d).to(torch::kCPU);
     const torch::Tensor t =
         site_decode(out.site, stack_samples(samples, &Sample::k_org).to(device_),
@@ -127,6 +137,40 @@ std::vector<PoseResult> NetworkEstimator::estimate(const RgbdImage& image,
     for (size_t i = first; i < last; ++i) results[i].time_s = seconds;
   }
   return results;
+}
+
+NetOutput NetworkEstimator::head_on_exact_maps(const RgbdImage& image,
+                                               const std::vector<PoseRequest>& requests,
+                                               size_t first, size_t last) {
+  const std::vector<GtInstance>* gt = requests[first].image_gt;
+  for (size_t i = first; i < last; ++i) {
+    if (!requests[i].image_gt || requests[i].image_gt != gt || requests[i].gt_index < 0 ||
+        requests[i].gt_index >= static_cast<int>(gt->size()))
+      throw_input_error("", "--head-maps exact", "ground-truth boxes (the requests' ground truth)",
+                        "requests without it");
+  }
+  Frame frame;
+  frame.bgr = image.bgr;
+  frame.depth_mm = image.depth_mm;
+  frame.k = image.k;
+  frame.gt = *gt;
+  LabelPassOptions pass;
+  pass.amodal = false;
+  set_frame_labels(exact_renderer_->render(image.k, frame.gt, pass).labels, &frame);
+  std::vector<Sample> samples;
+  for (size_t i = first; i < last; ++i) {
+    const int row = table_.row(requests[i].obj_id);
+    samples.push_back(make_sample(frame, requests[i].gt_index, requests[i].bbox_xywh.data(),
+                                  table_.entries[row], row, sample_options_, nullptr));
+  }
+  Batch batch = collate(samples, table_, config_.model.residual).to(device_);
+  HeadMapOptions exact;
+  exact.enabled = false;
+  const HeadMaps maps =
+      make_head_maps(batch.targets, batch.input, neighbours_, config_.model.residual, exact, 0, 0);
+  NetOutput out;
+  net_->predict_pose(maps.maps, maps.input, &out);
+  return out;
 }
 
 bool NetworkEstimator::uses_depth_fit() const {

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "render/models/object_db.h"
+#include "render/raycast/label_renderer.h"
 #include "train/data/object_table.h"
 #include "train/data/sample.h"
 #include "train/estimate/dense_pose_fit.h"
@@ -26,6 +27,11 @@ struct NetworkEstimatorOptions {
   int batch_size = 8;                // crops per forward pass
   std::string device = "cpu";        // cpu, or cuda in a CUDA build
   DenseFitOptions dense_fit;         // pose head (default), or a 3D-3D fit and / or ICP
+  // A diagnostic: the head reads the exact maps of the requests' ground truth (mask, regions,
+  // residuals rendered at the true poses of the image's instances, occlusion included; the
+  // crop's own Cxyz64 and UV) instead of the decoder's, so that eval separates the head's error
+  // from the decoder's. Needs PoseRequest::image_gt (ground-truth boxes in eval).
+  bool head_on_exact_maps = false;
 };
 
 class NetworkEstimator : public PoseEstimator {
@@ -51,6 +57,10 @@ class NetworkEstimator : public PoseEstimator {
   void fit_batch_to_depth(const RgbdImage& image, const std::vector<PoseRequest>& requests,
                           size_t first, size_t last, const NetOutput& out,
                           std::vector<PoseResult>& results) const;
+  /// The head's output for requests[first, last) read from the exact maps of their ground truth
+  /// (NetworkEstimatorOptions::head_on_exact_maps).
+  NetOutput head_on_exact_maps(const RgbdImage& image, const std::vector<PoseRequest>& requests,
+                               size_t first, size_t last);
   /// The pose of one request from its decoded crop, by options_.dense_fit, from `head`.
   Pose fit_to_depth(const RgbdImage& image, const PoseRequest& request,
                     const CropPrediction& prediction, const Pose& head) const;
@@ -63,6 +73,8 @@ class NetworkEstimator : public PoseEstimator {
   SampleOptions sample_options_;
   std::map<int, metrics::ModelPoints> model_points_;  // for ICP, by obj_id
   RdpnNet net_{nullptr};
+  std::unique_ptr<LabelRenderer> exact_renderer_;  // head_on_exact_maps only
+  torch::Tensor neighbours_;                       // of the anchors (head_maps.h)
   torch::Device device_{torch::kCPU};
   int64_t step_ = 0;
 };

@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "render/geometry/pose.h"
+#include "render/io/bop_io.h"
 #include "train/data/rgbd_io.h"
 
 namespace rdpn::train {
@@ -17,6 +18,10 @@ struct PoseRequest {
   int obj_id = 0;
   std::array<double, 4> bbox_xywh{};
   double score = 1;
+  // The ground truth, for diagnostics only (eval --head-maps exact): the image's instances and
+  // this request's index among them; none for detections and inference.
+  const std::vector<GtInstance>* image_gt = nullptr;
+  int gt_index = -1;
 };
 
 /// The estimate for one request: cam_from_obj (R, t in mm), the score carried over, and the

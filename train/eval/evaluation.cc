@@ -174,6 +174,8 @@ std::vector<PoseRequest> pose_requests(const ImageRef& ref, const std::vector<Ta
       PoseRequest r;
       r.obj_id = t.obj_id;
       for (int c = 0; c < 4; ++c) r.bbox_xywh[c] = info.bbox_visib[c];
+      r.image_gt = ref.gt;
+      r.gt_index = t.gt_index;
       requests.push_back(r);
     }
     return requests;

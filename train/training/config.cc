@@ -196,7 +196,10 @@ void read_head(Section s, HeadPhaseConfig& h) {
   s.get("lr", h.lr, std::numeric_limits<double>::min(), 1e6);
   s.get("warmup_steps", h.warmup_steps, 0, kInt64Max);
   s.get_choice("poses", "random", "dataset", h.random_rotations);
+  s.get("occluders", h.occluders);
+  s.get_choice("depth_noise", h.depth_noise, {"structured_light", "time_of_flight", "none"});
   s.get("freeze", h.freeze);
+  s.get("exact_weight", h.exact_weight, 0, 1e6);
   s.get("corrupt", h.maps.enabled);
   s.get("coord_noise", h.maps.coord_noise);
   s.get("region_flip", h.maps.region_flip);
@@ -350,7 +353,10 @@ std::string config_to_yaml(const TrainConfig& c) {
   e << YAML::Key << "lr" << YAML::Value << h.lr;
   e << YAML::Key << "warmup_steps" << YAML::Value << h.warmup_steps;
   e << YAML::Key << "poses" << YAML::Value << (h.random_rotations ? "random" : "dataset");
+  e << YAML::Key << "occluders" << YAML::Value << h.occluders;
+  e << YAML::Key << "depth_noise" << YAML::Value << h.depth_noise;
   e << YAML::Key << "freeze" << YAML::Value << h.freeze;
+  e << YAML::Key << "exact_weight" << YAML::Value << h.exact_weight;
   e << YAML::Key << "corrupt" << YAML::Value << h.maps.enabled;
   e << YAML::Key << "coord_noise" << YAML::Value << h.maps.coord_noise;
   e << YAML::Key << "region_flip" << YAML::Value << h.maps.region_flip;

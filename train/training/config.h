@@ -51,7 +51,13 @@ struct HeadPhaseConfig {
   double lr = 1e-3;     // the optim section's optimiser on the head's parameters alone
   int64_t warmup_steps = 50;
   bool random_rotations = true;  // poses: random (Dataset::random_pose_sample) or dataset
-  bool freeze = false;           // the end-to-end steps leave the head as this phase left it
+  bool occluders = true;         // random poses among the frame's other instances (or alone)
+  std::string depth_noise = "structured_light";  // random poses' depth: a sensor model or none
+  bool freeze = false;  // the end-to-end steps leave the head as this phase left it
+  // Weight of a second pose loss in every end-to-end step: the head on the batch's own exact maps,
+  // corrupted as in this phase (`maps`), beside the head on the decoder's maps; 0: none. Keeps
+  // the head reading geometry while the decoder's maps are still poor.
+  double exact_weight = 0;
   HeadMapOptions maps;
 };
 

@@ -1,6 +1,8 @@
 #include "train/training/dataset.h"
 
 #include <algorithm>
+#include <cmath>
+#include <limits>
 #include <set>
 
 #include <opencv2/imgproc.hpp>
@@ -21,20 +23,30 @@ fs::path split_folder(const std::string& text) {
   return dir;
 }
 
-// frame->instance (CV_32F) and frame->obj_xyz (CV_32FC3, mm) from the maps of `labels`.
-void set_label_maps(const LabelImage& labels, Frame* frame) {
-  const int w = labels.width, h = labels.height;
-  frame->instance = cv::Mat(h, w, CV_32F);
-  frame->obj_xyz = cv::Mat(h, w, CV_32FC3);
-  for (int v = 0; v < h; ++v) {
-    float* inst = frame->instance.ptr<float>(v);
-    cv::Vec3f* xyz = frame->obj_xyz.ptr<cv::Vec3f>(v);
-    for (int u = 0; u < w; ++u) {
-      const size_t i = static_cast<size_t>(v) * w + u;
-      inst[u] = static_cast<float>(labels.instance[i]);
-      xyz[u] = cv::Vec3f(labels.obj_x[i], labels.obj_y[i], labels.obj_z[i]);
-    }
-  }
+// The exact depth of `labels` (CV_32F, mm) with `model`'s sensor noise applied inside the box
+// `visible` and a margin of 16 pixels (where the head reads depth: its input is multiplied by the
+// mask, which the head phase's corruption dilates by at most a few pixels), exact outside it; the
+// noise of that region costs a fraction of the whole image's.
+cv::Mat depth_with_noise_around(const LabelImage& labels, const Intrinsics& k,
+                                const cv::Rect& visible, const DepthNoiseModel& model,
+                                uint64_t seed) {
+  cv::Mat depth =
+      cv::Mat(labels.height, labels.width, CV_32F, const_cast<float*>(labels.depth_mm.data()))
+          .clone();
+  constexpr int kMargin = 16;
+  const cv::Rect roi = cv::Rect(visible.x - kMargin, visible.y - kMargin,
+                                visible.width + 2 * kMargin, visible.height + 2 * kMargin) &
+                       cv::Rect(0, 0, labels.width, labels.height);
+  Intrinsics sub = k;  // the same camera, its image cut to the region
+  sub.cx -= roi.x;
+  sub.cy -= roi.y;
+  sub.width = roi.width;
+  sub.height = roi.height;
+  const cv::Mat region = depth(roi).clone();
+  const std::vector<float> clean(region.begin<float>(), region.end<float>());
+  const std::vector<float> noisy = apply_depth_noise(clean, cv::Mat(), sub, model, seed);
+  cv::Mat(roi.height, roi.width, CV_32F, const_cast<float*>(noisy.data())).copyTo(depth(roi));
+  return depth;
 }
 
 }  // namespace
@@ -148,7 +160,7 @@ Frame Dataset::load_frame(const InstanceRef& ref) const {
   } else {
     labels = read_label_exr(s.paths.labels(ref.im_id), w, h);
   }
-  set_label_maps(labels, &frame);
+  set_frame_labels(labels, &frame);
   return frame;
 }
 
@@ -180,8 +192,61 @@ Sample Dataset::sample(size_t index, const SampleOptions& options, Rng* rng) con
                      rng);
 }
 
-void Dataset::enable_random_poses() {
+void Dataset::enable_random_poses(const RandomPoseOptions& options) {
+  random_poses_ = options;
   if (!renderer_) renderer_ = std::make_unique<LabelRenderer>(db_);
+  for (const auto& [id, object] : db_.objects()) {
+    double radius = 0;
+    for (const auto& v : object.mesh.vertices_mm)
+      radius = std::max(radius, static_cast<double>(v.norm()));
+    bounding_radius_mm_[id] = radius;
+  }
+}
+
+namespace {
+
+// The image circle (centre, radius; pixels) that holds the projection of a sphere of `radius_mm`
+// about the origin of an object at `t_mm`; radius infinite when the sphere reaches the camera.
+struct ImageCircle {
+  Eigen::Vector2d centre;
+  double radius = 0;
+};
+ImageCircle bounding_circle(const Eigen::Vector3d& t_mm, double radius_mm, const Intrinsics& k) {
+  ImageCircle c;
+  if (t_mm.z() <= radius_mm) {
+    c.radius = std::numeric_limits<double>::infinity();
+    return c;
+  }
+  c.centre = Eigen::Vector2d(k.fx * t_mm.x() / t_mm.z() + k.cx, k.fy * t_mm.y() / t_mm.z() + k.cy);
+  // A sphere seen from distance z subtends at most asin(r / z) from its centre's ray; tan of
+  // that, times the focal length, bounds its image about the centre's projection, plus the
+  // stretch of off-axis projection (1 / cos^2 of the centre's angle).
+  const double tan_half = radius_mm / std::sqrt(t_mm.z() * t_mm.z() - radius_mm * radius_mm);
+  const double off_axis = 1 + t_mm.head<2>().squaredNorm() / (t_mm.z() * t_mm.z());
+  c.radius = std::max(k.fx, k.fy) * tan_half * off_axis * 1.1 + 2;
+  return c;
+}
+
+}  // namespace
+
+std::vector<GtInstance> Dataset::random_pose_instances(const std::vector<GtInstance>& originals,
+                                                       int target, const GtInstance& moved,
+                                                       const Intrinsics& k) const {
+  std::vector<GtInstance> out{moved};
+  if (!random_poses_.occluders) return out;
+  // Occluders that can cover some of the target: the others' bounding circles that meet its
+  // own (a few pixels wider: the depth noise reads a margin around it). The rest are not traced.
+  const ImageCircle own =
+      bounding_circle(moved.cam_from_obj.t_mm, bounding_radius_mm_.at(moved.obj_id), k);
+  for (size_t i = 0; i < originals.size(); ++i) {
+    if (static_cast<int>(i) == target) continue;
+    const ImageCircle other = bounding_circle(originals[i].cam_from_obj.t_mm,
+                                              bounding_radius_mm_.at(originals[i].obj_id), k);
+    const bool meets = std::isinf(own.radius) || std::isinf(other.radius) ||
+                       (own.centre - other.centre).norm() < own.radius + other.radius + 20;
+    if (meets) out.push_back(originals[i]);
+  }
+  return out;
 }
 
 Sample Dataset::random_pose_sample(size_t index, const SampleOptions& options, Rng& rng) const {
@@ -191,30 +256,32 @@ Sample Dataset::random_pose_sample(size_t index, const SampleOptions& options, R
   Frame frame;
   frame.k = s.camera.at(ref.im_id).intrinsics;
   const int w = frame.k.width, h = frame.k.height;
-  const GtInstance& original = s.gt.at(ref.im_id).at(ref.gt_index);
+  const std::vector<GtInstance>& originals = s.gt.at(ref.im_id);
+  constexpr int target = 0;  // random_pose_instances puts the moved instance first
   LabelPassOptions pass;
   pass.amodal = false;
   // A rotation that leaves some of the object in view (the original translation nearly always
   // does; a few tries cover the rest).
   for (int attempt = 0;; ++attempt) {
-    GtInstance instance = original;
+    GtInstance instance = originals.at(ref.gt_index);
     instance.cam_from_obj.R = rng.rotation();
     instance.cam_from_obj.t_mm *= rng.uniform(0.8, 1.25);
-    frame.gt = {instance};
+    frame.gt = random_pose_instances(originals, ref.gt_index, instance, frame.k);
     const LabelImage labels = renderer_->render(frame.k, frame.gt, pass).labels;
-    set_label_maps(labels, &frame);
+    set_frame_labels(labels, &frame);
     std::vector<cv::Point> visible;
-    cv::findNonZero(frame.instance != 0, visible);
+    cv::findNonZero(frame.instance == static_cast<float>(target + 1), visible);
     if (visible.empty() && attempt < 8) continue;
     if (visible.empty())
       throw_input_error(s.paths.scene_gt().string(), "instance " + std::to_string(ref.gt_index),
                         "an object that stays in view at random rotations", "none in view");
-    frame.depth_mm = cv::Mat(h, w, CV_32F, const_cast<float*>(labels.depth_mm.data())).clone();
-    frame.bgr = cv::Mat::zeros(h, w, CV_8UC3);
     const cv::Rect r = cv::boundingRect(visible);  // BOP's box: w = max - min
+    frame.depth_mm =
+        depth_with_noise_around(labels, frame.k, r, random_poses_.depth_noise, rng.next());
+    frame.bgr = cv::Mat::zeros(h, w, CV_8UC3);
     const double box[4] = {double(r.x), double(r.y), double(r.width - 1), double(r.height - 1)};
     const int row = table_.row(ref.obj_id);
-    return make_sample(frame, 0, box, table_.entries[row], row, options, &rng);
+    return make_sample(frame, target, box, table_.entries[row], row, options, &rng);
   }
 }
 

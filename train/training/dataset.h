@@ -12,6 +12,7 @@
 #include <string>
 #include <vector>
 
+#include "render/appearance/sensor_noise.h"
 #include "render/io/bop_io.h"
 #include "render/models/object_db.h"
 #include "render/raycast/label_renderer.h"
@@ -20,6 +21,14 @@
 #include "train/training/config.h"
 
 namespace rdpn::train {
+
+/// How Dataset::random_pose_sample renders its frames.
+struct RandomPoseOptions {
+  bool occluders = true;  // the frame's other instances stay, at their poses (false: alone)
+  // The depth the head reads: a sensor model applied to the exact depth (holes at grazing angles
+  // and edges, axial noise, quantisation), as the split's own depth images have; or none (exact).
+  DepthNoiseModel depth_noise = DepthNoiseModel::structured_light();
+};
 
 struct InstanceRef {
   int split = 0;  // index into DataConfig::splits
@@ -55,11 +64,12 @@ class Dataset {
 
   /// Makes random_pose_sample() available (builds the label renderer if it is not there yet).
   /// Call before any thread uses the dataset.
-  void enable_random_poses();
-  /// Instance `index`'s object alone at a uniformly random rotation, at the instance's own
-  /// translation with its depth times U(0.8, 1.25), rendered exactly in the instance's camera (no
-  /// occlusion, clean depth, black colour), cropped from its visible box with `rng`'s Dynamic
-  /// Zoom-In: exact maps of unseen rotations for training the pose head (thread-safe).
+  void enable_random_poses(const RandomPoseOptions& options = {});
+  /// Instance `index`'s object at a uniformly random rotation, at the instance's own translation
+  /// with its depth times U(0.8, 1.25), rendered exactly in the instance's camera (black colour)
+  /// with the frame's other instances at their poses as occluders (RandomPoseOptions::occluders)
+  /// and the depth of RandomPoseOptions::depth_noise, cropped from its visible box with `rng`'s
+  /// Dynamic Zoom-In: exact maps of unseen rotations for training the pose head (thread-safe).
   Sample random_pose_sample(size_t index, const SampleOptions& options, Rng& rng) const;
 
  private:
@@ -70,7 +80,15 @@ class Dataset {
   };
   const Scene& scene(const InstanceRef& ref) const;
 
+  /// The moved instance first, then the frame's other instances that can occlude it
+  /// (RandomPoseOptions::occluders), at their poses.
+  std::vector<GtInstance> random_pose_instances(const std::vector<GtInstance>& originals,
+                                                int target, const GtInstance& moved,
+                                                const Intrinsics& k) const;
+
   DataConfig data_;
+  RandomPoseOptions random_poses_;
+  std::map<int, double> bounding_radius_mm_;  // of every model about its origin (random poses)
   ObjectDb db_;
   ObjectTable table_;
   std::map<std::pair<int, int>, Scene> scenes_;  // (split, scene_id)

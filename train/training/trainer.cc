@@ -172,6 +172,15 @@ std::vector<torch::Tensor> phase_parameters(RdpnNet& net, const Phase& phase, bo
   return rest;
 }
 
+RandomPoseOptions random_pose_options(const HeadPhaseConfig& head) {
+  RandomPoseOptions o;
+  o.occluders = head.occluders;
+  o.depth_noise = head.depth_noise == "time_of_flight" ? DepthNoiseModel::time_of_flight()
+                  : head.depth_noise == "none"         ? DepthNoiseModel::none()
+                                                       : DepthNoiseModel::structured_light();
+  return o;
+}
+
 torch::Device training_device(const RunConfig& run) {
   if (run.device != "cuda") return torch::Device(torch::kCPU);
 #ifndef RDPN_TRAIN_CUDA
@@ -206,7 +215,8 @@ class TrainingRun {
         checkpoint_file_(dir_ / "checkpoint.pt"),
         dataset_(config.data, config.object_table_options()),
         phases_(phases_of(config)) {
-    if (config.head.steps > 0 && config.head.random_rotations) dataset_.enable_random_poses();
+    if (config.head.steps > 0 && config.head.random_rotations)
+      dataset_.enable_random_poses(random_pose_options(config.head));
     torch::manual_seed(config.run.seed);
     net_ = RdpnNet(config.model);
     net_->to(device_);
@@ -314,14 +324,22 @@ class TrainingRun {
     const ObjectTable& objects = dataset_.objects();
     if (!phase.head) {
       const NetOutput out = net_->forward(batch.input);
-      return rdpn_losses(out, batch.targets, objects, config_.loss);
+      LossTerms terms = rdpn_losses(out, batch.targets, objects, config_.loss);
+      if (config_.head.exact_weight > 0)
+        terms.total = terms.total + config_.head.exact_weight * exact_map_losses(batch).total;
+      return terms;
     }
+    return exact_map_losses(batch);
+  }
+
+  // The pose losses of the head alone on the batch's exact maps, corrupted (head_maps.h).
+  LossTerms exact_map_losses(const Batch& batch) {
     const HeadMaps maps =
         make_head_maps(batch.targets, batch.input, neighbours_, config_.model.residual,
                        config_.head.maps, config_.run.seed, step_);
     NetOutput out;
     net_->predict_pose(maps.maps, maps.input, &out);
-    return pose_losses(out, batch.targets, objects, config_.loss);
+    return pose_losses(out, batch.targets, dataset_.objects(), config_.loss);
   }
 
   [[noreturn]] void stop_on_non_finite(const LossTerms& terms, std::optional<Progress>& bar) {

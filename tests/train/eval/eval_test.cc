@@ -19,6 +19,8 @@
 #include "train/eval/eval_report.h"
 #include "train/eval/evaluation.h"
 #include "train/eval/infer.h"
+#include "train/metrics/pose_error.h"
+#include "train/metrics/symmetry.h"
 #include "train/report/bop_results.h"
 #include "train/training/checkpoint.h"
 #include "train/training/dataset.h"
@@ -311,6 +313,72 @@ TEST(NetworkEstimator, OverfittedNetworkRecoversItsTrainingPoses) {
   // with the low mask threshold, lands 271 mm off, which is why this is a median): the fit path
   // decodes the same maps and uses the depth.
   EXPECT_LT(fitted, trained);
+}
+
+// Rotation and translation errors (degrees, mm) of a pose head's estimates of every instance
+// of `dataset` through NetworkEstimator: the whole path from the network's output (crop, 6D
+// rotation, allocentric -> egocentric, SITE) to R and t. The rotation error is the smallest over
+// the object's symmetries.
+struct HeadErrors {
+  std::vector<double> re_deg, te_mm;
+};
+HeadErrors head_errors(const fs::path& checkpoint, const Dataset& dataset) {
+  NetworkEstimatorOptions options;
+  options.checkpoint = checkpoint;
+  options.threads = 1;
+  NetworkEstimator estimator(options);
+  HeadErrors errors;
+  for (size_t i = 0; i < dataset.size(); ++i) {
+    const InstanceRef& ref = dataset.instance(i);
+    const Frame frame = dataset.load_frame(ref);
+    const RgbdImage image{frame.bgr, frame.depth_mm, frame.k};
+    const Pose est = estimator
+                         .estimate(image, {{ref.obj_id,
+                                            {ref.bbox_visib[0], ref.bbox_visib[1],
+                                             ref.bbox_visib[2], ref.bbox_visib[3]},
+                                            1}})[0]
+                         .cam_from_obj;
+    const Pose& gt = frame.gt[ref.gt_index].cam_from_obj;
+    double re = 180;
+    for (const Pose& s : metrics::symmetry_transforms(dataset.db().at(ref.obj_id).info))
+      re = std::min(re, metrics::rotation_error_deg(est.R, gt.R * s.R));
+    errors.re_deg.push_back(re);
+    errors.te_mm.push_back((est.t_mm - gt.t_mm).norm());
+  }
+  return errors;
+}
+
+double median(std::vector<double> values) {
+  std::sort(values.begin(), values.end());
+  const size_t n = values.size();
+  return n % 2 ? values[n / 2] : 0.5 * (values[n / 2 - 1] + values[n / 2]);
+}
+
+// A small network overfits 8 fixed crops (no jitter, no augmentation): through its pose head
+// alone, decoded by NetworkEstimator, it gives back their rotations and translations. A
+// transposed rotation or a wrong allocentric conversion anywhere on the path fails this.
+TEST(NetworkEstimator, OverfittedHeadGivesRotationBelow5DegreesAndTranslationBelow5mm) {
+  const fs::path dir = test::fresh_dir();
+  TrainConfig c = test::tiny_config(dir / "run");
+  c.data.max_instances = 8;
+  c.run.batch_size = 8;
+  c.run.steps = 400;  // measured: medians 0.6 deg, 0.8 mm (250 steps: 2.1 deg, 0.7 mm)
+  c.optim.lr = 0.004;
+  c.run.checkpoint_every = 100000;
+  c.run.log_every = 50;
+  // The cosine decay over the second half: with the rate flat to the end (tiny_config's), the
+  // same 400 steps leave the translations at a median 16 mm.
+  c.schedule.anneal_point = 0.5;
+  FitOptions o;
+  o.progress = false;
+  Dataset dataset(c.data, c.object_table_options());
+  ASSERT_EQ(dataset.size(), 8u);
+  const HeadErrors errors = head_errors(fit(c, o).checkpoint, dataset);
+  for (size_t i = 0; i < errors.re_deg.size(); ++i)
+    std::printf("crop %zu: rotation error %.2f deg, translation error %.2f mm\n", i,
+                errors.re_deg[i], errors.te_mm[i]);
+  EXPECT_LT(median(errors.re_deg), 5.0);
+  EXPECT_LT(median(errors.te_mm), 5.0);
 }
 
 TEST(Cli, EvalAndInferWithATinyCheckpoint) {

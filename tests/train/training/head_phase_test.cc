@@ -55,16 +55,24 @@ double median_rotation_error(RdpnNet& net, const TrainConfig& c, const Dataset& 
   return errors[count / 2];
 }
 
+// A batch of `count` random-pose samples of the tiny dataset, rendered as `options` says.
+Batch random_pose_batch(const TrainConfig& c, const RandomPoseOptions& options, int count) {
+  Dataset dataset(c.data, c.object_table_options());
+  dataset.enable_random_poses(options);
+  LoaderOptions o;
+  o.batch_size = count;
+  o.threads = 0;
+  o.random_rotations = true;
+  Loader loader(dataset, c.sample_options(), c.model.residual, o);
+  return loader.next();
+}
+
 TEST(HeadPhase, CorruptedMapsStayInRangeAndDeterministic) {
   TrainConfig c = test::tiny_config(test::fresh_dir());
   Dataset dataset(c.data, c.object_table_options());
-  dataset.enable_random_poses();
-  LoaderOptions o;
-  o.batch_size = 4;
-  o.threads = 0;
-  o.random_rotations = true;
-  Loader loader(dataset, c.sample_options(), true, o);
-  const Batch batch = loader.next();
+  RandomPoseOptions exact_depth;
+  exact_depth.depth_noise = DepthNoiseModel::none();
+  const Batch batch = random_pose_batch(c, exact_depth, 4);
   const auto neighbours = neighbour_anchors(dataset.objects());
   ASSERT_EQ(neighbours.size(1), c.model.anchors);
   ASSERT_EQ(neighbours.size(2), 3);
@@ -82,12 +90,55 @@ TEST(HeadPhase, CorruptedMapsStayInRangeAndDeterministic) {
   EXPECT_LE(a.maps.mask.max().item<float>(), 1.f);
   const auto sums = a.maps.region_prob.sum(1);
   EXPECT_LT((sums - 1).abs().max().item<float>(), 1e-4f);
-  // The random-pose samples are exact: every visible pixel has a region and depth.
+  // With exact depth the random-pose samples are exact: every visible pixel has a region and
+  // depth.
   const auto visible = batch.targets.mask.squeeze(1) > 0.5;
   ASSERT_GT(visible.sum().item<int64_t>(), 20);
   EXPECT_EQ((batch.targets.region.masked_select(visible) == 0).sum().item<int64_t>(), 0);
   EXPECT_EQ((batch.input.xyz_out.select(1, 2).masked_select(visible) <= 0).sum().item<int64_t>(),
             0);
+}
+
+// The random poses' frames keep the other instances as occluders and give the head a sensor's
+// depth: the same draws (the target's pose is the same) with the other instances removed show
+// more of the target, and the structured-light model leaves visible pixels without depth and
+// moves the others, where the exact depth has every one.
+TEST(HeadPhase, RandomPosesAreOccludedByTheFramesOtherInstancesAndReadASensorsDepth) {
+  TrainConfig c = test::tiny_config(test::fresh_dir());
+  c.data.max_instances = 0;
+  RandomPoseOptions exact, alone, sensor;
+  exact.depth_noise = alone.depth_noise = DepthNoiseModel::none();
+  alone.occluders = false;
+  const int count = 15;  // every instance of the tiny split once
+  const Batch with_others = random_pose_batch(c, exact, count);
+  const Batch without = random_pose_batch(c, alone, count);
+  const Batch noisy = random_pose_batch(c, sensor, count);
+  // The same draws give the same poses (unless a pose left the target hidden and was drawn
+  // again): compare those samples.
+  const auto same_pose = [&](const Batch& a, const Batch& b, int i) {
+    return torch::equal(a.targets.rot_allo[i], b.targets.rot_allo[i]);
+  };
+  int compared = 0, occluded = 0, holes = 0, exact_holes = 0;
+  for (int i = 0; i < count; ++i) {
+    if (!same_pose(with_others, without, i) || !same_pose(with_others, noisy, i)) continue;
+    ++compared;
+    // Visible pixels in the image: the crop's mask pixels times the crop's pixel area.
+    const auto image_pixels = [&](const Batch& b) {
+      const double scale = b.box[i][2].item<double>() / b.targets.mask.size(3);
+      return b.targets.mask[i].sum().item<double>() * scale * scale;
+    };
+    if (image_pixels(with_others) < 0.9 * image_pixels(without)) ++occluded;
+    EXPECT_TRUE(torch::equal(noisy.targets.mask[i], with_others.targets.mask[i]));
+    const auto visible = with_others.targets.mask[i][0] > 0.5;
+    exact_holes += (with_others.input.xyz_out[i][2].masked_select(visible) <= 0).sum().item<int>();
+    holes += (noisy.input.xyz_out[i][2].masked_select(visible) <= 0).sum().item<int>();
+  }
+  ASSERT_GE(compared, 10);
+  // Measured on the tiny split: 3 of 15 (by 12 to 48 % of their pixels).
+  EXPECT_GT(occluded, 0) << "no random pose of " << compared << " instances was occluded";
+  EXPECT_EQ(exact_holes, 0) << "exact depth has holes";
+  EXPECT_GT(holes, 0) << "the sensor's depth has no holes";
+  EXPECT_FALSE(torch::equal(noisy.input.xyz_out, with_others.input.xyz_out));
 }
 
 // head.freeze: the end-to-end steps train everything but the head, which stays as the head
@@ -136,6 +187,8 @@ TEST(HeadPhase, RotationOfUnseenPosesFromExactMapsBelow15Degrees) {
   c.head.batch_size = 32;
   c.head.lr = 3e-3;
   c.head.maps.enabled = false;
+  c.head.occluders = false;  // the object alone, with exact depth: exact maps
+  c.head.depth_noise = "none";
   c.run.steps = 0;
   c.run.threads = 2;
   c.run.log_every = 50;
@@ -145,7 +198,10 @@ TEST(HeadPhase, RotationOfUnseenPosesFromExactMapsBelow15Degrees) {
   RdpnNet net(c.model);
   load_checkpoint(result.checkpoint, net, nullptr);
   Dataset dataset(c.data, c.object_table_options());
-  dataset.enable_random_poses();
+  RandomPoseOptions exact;
+  exact.occluders = false;
+  exact.depth_noise = DepthNoiseModel::none();
+  dataset.enable_random_poses(exact);
   RdpnNet untrained(c.model);
   const double before = median_rotation_error(untrained, c, dataset, 99, 64);
   const double after = median_rotation_error(net, c, dataset, 99, 64);

@@ -6,6 +6,10 @@
 #                                       -> out/lmo/test_pbr
 #   scripts/accuracy_lmo.sh driller     train train/configs/lmo_driller.yaml, then evaluate
 #   scripts/accuracy_lmo.sh all         the same for train/configs/lmo_all.yaml (8 objects)
+#   scripts/accuracy_lmo.sh driller-head   train/configs/lmo_driller_head.yaml (the head phase
+#                                       first), evaluated as `driller` is, and also with the head
+#                                       on the exact maps of the test targets (eval/NAME_exact) and
+#                                       with the head's pose refined by ICP (eval/NAME_head_icp)
 #   scripts/accuracy_lmo.sh baseline    the trivial baseline (box centre at the median depth,
 #                                       mean training rotation) on the same test frames
 #   scripts/accuracy_lmo.sh ablations   the paper's ablations on the driller setting, each with
@@ -15,7 +19,8 @@
 # Everything is resumable: finished outputs are kept, a training run resumes from its checkpoint.
 # Environment: RDPN_BUILD_DIR (build), TRAIN_SCENES (40), THREADS (2), ABLATION_STEPS (600),
 # ABLATIONS (ALL_ABLATIONS below), SET (extra --set overrides for driller/all, space separated),
-# RUN (the driller run's folder name under out/lmo/runs, default driller).
+# RUN (the driller run's folder name under out/lmo/runs, default driller; driller_head for
+# driller-head).
 # Ablations are evaluated without VSD (the table has ADD(-S), AUC and median errors).
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -76,6 +81,18 @@ case "${1:-}" in
   render) render ;;
   driller) train_and_eval "${RUN:-driller}" train/configs/lmo_driller.yaml $(sets) ;;
   all) train_and_eval all train/configs/lmo_all.yaml $(sets) ;;
+  driller-head)
+    name="${RUN:-driller_head}"
+    train_and_eval "$name" train/configs/lmo_driller_head.yaml $(sets)
+    for extra in "exact --head-maps exact" "head_icp --pose head --icp"; do
+      set -- $extra
+      suffix=$1
+      shift
+      "$TRAIN" eval --checkpoint "$OUT/runs/$name/checkpoint.pt" --dataset "$OUT" \
+        --split test_pbr --models "$MODELS" --out "$OUT/eval/${name}_$suffix" \
+        --threads "$THREADS" --quiet "$@" ${EVAL_EXTRA:-}
+    done
+    ;;
   baseline)
     "$TRAIN" eval --baseline "$OUT/train_pbr" --dataset "$OUT" --split test_pbr \
       --models "$MODELS" --out "$OUT/eval/baseline" --quiet ;;
@@ -96,5 +113,5 @@ case "${1:-}" in
     done
     ablation_table "$steps" ;;
   ablation-table) ablation_table "${ABLATION_STEPS:-600}" ;;
-  *) sed -n '2,19p' "$0"; exit 2 ;;
+  *) sed -n '2,24p' "$0"; exit 2 ;;
 esac

@@ -259,75 +259,16 @@ fs::path tiny_checkpoint(const fs::path& dir) {
   return fit(c, o).checkpoint;
 }
 
-// A network overfitted on four instances, evaluated on them: its translations must be far better
-// than the untrained network's (the test-time crops are the training crops: no jitter, no
-// augmentation), which checks the whole decode path (crop, SITE, allocentric -> egocentric).
-TEST(NetworkEstimator, OverfittedNetworkRecoversItsTrainingPoses) {
-  const fs::path dir = test::fresh_dir();
-  TrainConfig c = test::tiny_config(dir / "run");
-  c.run.steps = 150;
-  c.optim.lr = 0.004;
-  c.run.checkpoint_every = 1000;
-  FitOptions o;
-  o.progress = false;
-  Dataset dataset(c.data, c.object_table_options());
-  TrainConfig untrained = c;
-  untrained.run.steps = 1;
-  untrained.optim.lr = 1e-12;  // one step that changes nothing measurable
-  untrained.run.out = (dir / "untrained").string();
-  const fs::path trained_file = fit(c, o).checkpoint, untrained_file = fit(untrained, o).checkpoint;
-  const auto median_te = [&](const fs::path& checkpoint, PoseSource source = PoseSource::kHead) {
-    NetworkEstimatorOptions options;
-    options.checkpoint = checkpoint;
-    options.threads = 1;
-    options.dense_fit.source = source;
-    options.dense_fit.icp = source == PoseSource::kFit;
-    // 150 steps teach the tiny network where the object is, not yet a confident mask (its
-    // maximum is 0.1-0.3 on these crops): a low threshold gives the fit its pixels.
-    options.dense_fit.mask_threshold = 0.05;
-    NetworkEstimator estimator(options);
-    std::vector<double> errors;
-    for (size_t i = 0; i < dataset.size(); ++i) {
-      const InstanceRef& ref = dataset.instance(i);
-      const Frame frame = dataset.load_frame(ref);
-      const RgbdImage image{frame.bgr, frame.depth_mm, frame.k};
-      const auto results = estimator.estimate(
-          image, {{ref.obj_id,
-                   {ref.bbox_visib[0], ref.bbox_visib[1], ref.bbox_visib[2], ref.bbox_visib[3]},
-                   1}});
-      errors.push_back(
-          (results[0].cam_from_obj.t_mm - frame.gt[ref.gt_index].cam_from_obj.t_mm).norm());
-    }
-    std::sort(errors.begin(), errors.end());
-    const size_t n = errors.size();
-    return n % 2 ? errors[n / 2] : 0.5 * (errors[n / 2 - 1] + errors[n / 2]);
-  };
-  const double trained = median_te(trained_file), before = median_te(untrained_file);
-  const double fitted = median_te(trained_file, PoseSource::kFit);
-  std::printf(
-      "median translation error: untrained %.1f mm, overfitted %.1f mm, its fit + ICP %.1f mm\n",
-      before, trained, fitted);
-  EXPECT_LT(trained, 0.3 * before);
-  // The 3D-3D fit of its coordinates to the (clean) depth, refined by ICP, does better still
-  // (measured median 16.9 -> 11.1 mm; one of the four fits, of an object close to two others
-  // with the low mask threshold, lands 271 mm off, which is why this is a median): the fit path
-  // decodes the same maps and uses the depth.
-  EXPECT_LT(fitted, trained);
-}
-
-// Rotation and translation errors (degrees, mm) of a pose head's estimates of every instance
-// of `dataset` through NetworkEstimator: the whole path from the network's output (crop, 6D
-// rotation, allocentric -> egocentric, SITE) to R and t. The rotation error is the smallest over
-// the object's symmetries.
-struct HeadErrors {
+// Rotation and translation errors (degrees, mm) of the estimates of every instance of `dataset`
+// through NetworkEstimator with `options` (the pose head by default): the whole path from the
+// network's output (crop, 6D rotation, allocentric -> egocentric, SITE, or the depth fit) to R
+// and t. The rotation error is the smallest over the object's symmetries.
+struct PoseErrors {
   std::vector<double> re_deg, te_mm;
 };
-HeadErrors head_errors(const fs::path& checkpoint, const Dataset& dataset) {
-  NetworkEstimatorOptions options;
-  options.checkpoint = checkpoint;
-  options.threads = 1;
+PoseErrors pose_errors(const NetworkEstimatorOptions& options, const Dataset& dataset) {
   NetworkEstimator estimator(options);
-  HeadErrors errors;
+  PoseErrors errors;
   for (size_t i = 0; i < dataset.size(); ++i) {
     const InstanceRef& ref = dataset.instance(i);
     const Frame frame = dataset.load_frame(ref);
@@ -354,6 +295,47 @@ double median(std::vector<double> values) {
   return n % 2 ? values[n / 2] : 0.5 * (values[n / 2 - 1] + values[n / 2]);
 }
 
+// A network overfitted on four instances, evaluated on them: its translations must be far better
+// than the untrained network's (the test-time crops are the training crops: no jitter, no
+// augmentation), which checks the whole decode path (crop, SITE, allocentric -> egocentric).
+TEST(NetworkEstimator, OverfittedNetworkRecoversItsTrainingPoses) {
+  const fs::path dir = test::fresh_dir();
+  TrainConfig c = test::tiny_config(dir / "run");
+  c.run.steps = 150;
+  c.optim.lr = 0.004;
+  c.run.checkpoint_every = 1000;
+  FitOptions o;
+  o.progress = false;
+  Dataset dataset(c.data, c.object_table_options());
+  TrainConfig untrained = c;
+  untrained.run.steps = 1;
+  untrained.optim.lr = 1e-12;  // one step that changes nothing measurable
+  untrained.run.out = (dir / "untrained").string();
+  const fs::path trained_file = fit(c, o).checkpoint, untrained_file = fit(untrained, o).checkpoint;
+  const auto median_te = [&](const fs::path& checkpoint, PoseSource source = PoseSource::kHead) {
+    NetworkEstimatorOptions options;
+    options.checkpoint = checkpoint;
+    options.threads = 1;
+    options.dense_fit.source = source;
+    options.dense_fit.icp = source == PoseSource::kFit;
+    // 150 steps teach the tiny network where the object is, not yet a confident mask (its
+    // maximum is 0.1-0.3 on these crops): a low threshold gives the fit its pixels.
+    options.dense_fit.mask_threshold = 0.05;
+    return median(pose_errors(options, dataset).te_mm);
+  };
+  const double trained = median_te(trained_file), before = median_te(untrained_file);
+  const double fitted = median_te(trained_file, PoseSource::kFit);
+  std::printf(
+      "median translation error: untrained %.1f mm, overfitted %.1f mm, its fit + ICP %.1f mm\n",
+      before, trained, fitted);
+  EXPECT_LT(trained, 0.3 * before);
+  // The 3D-3D fit of its coordinates to the (clean) depth, refined by ICP, does better still
+  // (measured median 16.9 -> 11.1 mm; one of the four fits, of an object close to two others
+  // with the low mask threshold, lands 271 mm off, which is why this is a median): the fit path
+  // decodes the same maps and uses the depth.
+  EXPECT_LT(fitted, trained);
+}
+
 // A small network overfits 8 fixed crops (no jitter, no augmentation): through its pose head
 // alone, decoded by NetworkEstimator, it gives back their rotations and translations. A
 // transposed rotation or a wrong allocentric conversion anywhere on the path fails this.
@@ -373,7 +355,10 @@ TEST(NetworkEstimator, OverfittedHeadGivesRotationBelow5DegreesAndTranslationBel
   o.progress = false;
   Dataset dataset(c.data, c.object_table_options());
   ASSERT_EQ(dataset.size(), 8u);
-  const HeadErrors errors = head_errors(fit(c, o).checkpoint, dataset);
+  NetworkEstimatorOptions options;
+  options.checkpoint = fit(c, o).checkpoint;
+  options.threads = 1;
+  const PoseErrors errors = pose_errors(options, dataset);
   for (size_t i = 0; i < errors.re_deg.size(); ++i)
     std::printf("crop %zu: rotation error %.2f deg, translation error %.2f mm\n", i,
                 errors.re_deg[i], errors.te_mm[i]);

@@ -24,7 +24,7 @@ target_include_directories(rdpn_render_codec SYSTEM PRIVATE ${LIBDEFLATE_INCLUDE
 
 # geometry: cameras, poses, meshes, anchors (mm, OpenCV camera frame).
 rdpn_layer(render/geometry rdpn_render_geometry
-  SOURCES geometry/anchors.cc geometry/camera.cc geometry/look_at.cc
+  SOURCES geometry/anchors.cc geometry/camera.cc geometry/look_at.cc geometry/pixel_convention.cc
   DEPENDS render/util)
 
 # io: BOP files, images, label files.
@@ -60,13 +60,6 @@ rdpn_layer(render/appearance rdpn_render_appearance
   DEPENDS render/raycast
   PRIVATE_LINK TBB::tbb)
 
-# verify: label checks, the verifier, its table and report, the contact sheet.
-rdpn_layer(render/verify rdpn_render_verify
-  SOURCES verify/contact_sheet.cc verify/label_checks.cc verify/palette.cc verify/verify.cc
-          verify/verify_report.cc verify/verify_result.cc verify/verify_table.cc
-  DEPENDS render/raycast
-  PRIVATE_LINK TBB::tbb)
-
 # scene: recipes, placement, physics, procedural shapes, cameras.
 rdpn_layer(render/scene rdpn_render_scene
   SOURCES scene/camera_presets.cc scene/camera_sampler.cc scene/physics.cc scene/placement.cc
@@ -81,6 +74,14 @@ rdpn_layer(render/dataset rdpn_render_dataset
   SOURCES dataset/dataset_labels.cc dataset/dataset_writer.cc dataset/measured_depth.cc
           dataset/recipe_dataset.cc dataset/visibility_masks.cc
   DEPENDS render/scene
+  PRIVATE_LINK TBB::tbb)
+
+# verify: label checks, the verifier, its table and report, the contact sheet (the
+# visibility rules are the dataset layer's).
+rdpn_layer(render/verify rdpn_render_verify
+  SOURCES verify/contact_sheet.cc verify/label_checks.cc verify/palette.cc verify/verify.cc
+          verify/verify_report.cc verify/verify_result.cc verify/verify_table.cc
+  DEPENDS render/dataset
   PRIVATE_LINK TBB::tbb)
 
 # The whole renderer library.

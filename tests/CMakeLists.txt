@@ -7,6 +7,7 @@ add_executable(rdpn_render_tests
   render/appearance/pbr_renderer_test.cc
   render/appearance/sensor_noise_test.cc
   render/cli/cli_test.cc
+  render/dataset/bop_files_test.cc
   render/dataset/determinism_test.cc
   render/dataset/labels_test.cc
   render/dataset/recipe_dataset_test.cc
@@ -63,3 +64,36 @@ target_link_libraries(rdpn_bench_scenes PRIVATE rdpn_render TBB::tbb)
 add_executable(rdpn_bench_labels_dataset bench/labels_bench.cc)
 target_compile_options(rdpn_bench_labels_dataset PRIVATE ${RDPN_WARNINGS})
 target_link_libraries(rdpn_bench_labels_dataset PRIVATE rdpn_render TBB::tbb OpenEXR::OpenEXR)
+
+# BOP-toolkit oracle checks (tests/oracle/README.md): the toolkit in RDPN_SHARED_DIR/vendor/bop_toolkit
+# reads and reproduces the project's BOP files; each skips (77) without it or its Python modules.
+# Debian's python3 (with python3-numpy, python3-vispy, ...) is preferred over one earlier on PATH.
+find_program(RDPN_ORACLE_PYTHON NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH)
+find_program(RDPN_ORACLE_PYTHON NAMES python3)
+if(RDPN_ORACLE_PYTHON)
+  set(_rdpn_oracle_dir ${CMAKE_CURRENT_SOURCE_DIR}/oracle)
+  set(_rdpn_oracle_args --render $<TARGET_FILE:rdpn-render> --source ${PROJECT_SOURCE_DIR}
+      --shared ${RDPN_SHARED_DIR} --work ${CMAKE_CURRENT_BINARY_DIR}/oracle)
+  if(TARGET rdpn-train)
+    list(APPEND _rdpn_oracle_args --train $<TARGET_FILE:rdpn-train>)
+  endif()
+  set(_rdpn_oracle_checks
+      "loaders|check_loaders.py"
+      "gt_info_bop_toolkit|check_gt_info.py --convention bop-toolkit"
+      "gt_info_opencv|check_gt_info.py --convention opencv"
+      "visib|check_visib.py"
+      "pose_errors|check_pose_errors.py"
+      "results_csv|check_results_csv.py")
+  foreach(_check IN LISTS _rdpn_oracle_checks)
+    string(REPLACE "|" ";" _parts "${_check}")
+    list(GET _parts 0 _name)
+    list(GET _parts 1 _command)
+    separate_arguments(_command UNIX_COMMAND "${_command}")
+    list(GET _command 0 _script)
+    list(REMOVE_AT _command 0)
+    add_test(NAME oracle.${_name}
+             COMMAND ${RDPN_ORACLE_PYTHON} ${_rdpn_oracle_dir}/${_script} ${_command} ${_rdpn_oracle_args})
+    set_tests_properties(oracle.${_name} PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300 LABELS oracle
+                         ENVIRONMENT "EGL_PLATFORM=surfaceless;PYTHONDONTWRITEBYTECODE=1")
+  endforeach()
+endif()

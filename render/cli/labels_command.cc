@@ -18,7 +18,8 @@ namespace {
 
 struct LabelsArgs {
   LabelsDatasetOptions labels;
-  std::string visibility = "auto";
+  std::string visibility = "bop19";
+  std::string pixels = "opencv";
   int threads = 0;
 };
 
@@ -39,9 +40,14 @@ Command add_labels_command(CLI::App& app) {
       ->capture_default_str();
   command
       ->add_option("--visibility", args->visibility,
-                   "mask_visib rule: auto (bop19 where the depth PNG is measured depth, the "
-                   "instance-id partition where there is none or it is the rendered depth), "
-                   "bop19 (wherever there is a depth PNG) or partition")
+                   "mask_visib rule: bop19 (BOP's: against the depth PNG, or the rendered "
+                   "depth where there is none) or partition (the label file's instance map)")
+      ->capture_default_str();
+  command
+      ->add_option("--pixel-convention", args->pixels,
+                   "Pixel samples of mask/, mask_visib/, scene_gt_info.json: opencv (pixel u "
+                   "at u) or bop-toolkit (at u + 0.5, as bop_toolkit's renderer, so that its "
+                   "calc_gt_masks.py / calc_gt_info.py give the same files)")
       ->capture_default_str();
   command
       ->add_option("--delta", l.visib_delta_mm,
@@ -53,6 +59,7 @@ Command add_labels_command(CLI::App& app) {
   return [args]() {
     LabelsDatasetOptions& options = args->labels;
     options.visibility = parse_visibility_mode(args->visibility, "--visibility");
+    options.bop_pixels = parse_pixel_convention(args->pixels, "--pixel-convention");
     std::unique_ptr<tbb::global_control> limit;
     if (args->threads > 0) {
       limit = std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism,

@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <memory>
 #include <tuple>
+#include <utility>
 
 #include "render/cli/commands.h"
 #include "render/cli/int_range.h"
@@ -29,6 +30,7 @@ struct ScenesArgs {
   std::string objects = "3:6";
   int first_scene = 0;  // flying: id of the first scene
   int threads = 0;
+  std::string pixels;  // --pixel-convention (empty: the recipe's)
 };
 
 void parse_scene_range(const std::string& text, RecipeRunOptions& run) {
@@ -48,7 +50,10 @@ void parse_shard(const std::string& text, RecipeRunOptions& run) {
 }
 
 // Renders the scenes `run` selects of `recipe` and prints what was done.
-int render(const Recipe& recipe, const RecipeRunOptions& run) {
+int render(Recipe recipe, const RecipeRunOptions& run, const ScenesArgs& args) {
+  if (!args.pixels.empty()) {
+    recipe.render.bop_pixels = parse_pixel_convention(args.pixels, "--pixel-convention");
+  }
   const std::vector<int> scene_ids = select_scenes(recipe, run);
   Progress progress("scenes", static_cast<long>(scene_ids.size()) * recipe.views, "images");
   const DatasetRunSummary summary = render_recipe_dataset(recipe, run, &progress);
@@ -87,7 +92,7 @@ int run_recipe(const ScenesArgs& args, const CLI::App& command) {
   run.dataset_dir = args.dataset_dir;
   if (!args.scenes.empty()) parse_scene_range(args.scenes, run);
   if (!args.shard.empty()) parse_shard(args.shard, run);
-  return render(recipe, run);
+  return render(std::move(recipe), run, args);
 }
 
 // The built-in flying recipe: scenes FIRST .. FIRST + N - 1 of it.
@@ -115,7 +120,7 @@ int run_flying(ScenesArgs& args) {
   run.first_scene = args.first_scene;
   run.last_scene = options.scenes - 1;
   if (!args.shard.empty()) parse_shard(args.shard, run);
-  return render(flying_recipe(options), run);
+  return render(flying_recipe(options), run, args);
 }
 
 }  // namespace
@@ -156,6 +161,10 @@ Command add_scenes_command(CLI::App& app) {
       ->capture_default_str();
   command->add_option("--threads", args->threads, "Worker threads (0: all cores)")
       ->capture_default_str();
+  command->add_option("--pixel-convention", args->pixels,
+                      "Pixel samples of mask/, mask_visib/, scene_gt_info.json: opencv (pixel u "
+                      "at u, the default) or bop-toolkit (at u + 0.5, as bop_toolkit's renderer); "
+                      "overrides the recipe's render.pixel_convention");
   return [args, command]() {
     std::unique_ptr<tbb::global_control> limit;
     if (args->threads > 0) {

@@ -24,6 +24,8 @@ struct VerifyArgs {
   int report_images = 8;
   int threads = 0;
   std::vector<double> focal_range;
+  std::string visibility = "bop19";
+  std::string pixels = "opencv";
 };
 
 void parse_scene_range(const std::string& text, VerifyOptions& options) {
@@ -87,9 +89,25 @@ Command add_verify_command(CLI::App& app) {
       ->add_option("--focal-range", args->focal_range,
                    "Plausible fx and fy, px: MIN MAX (default 50 20000)")
       ->expected(2);
+  command
+      ->add_option("--visibility", args->visibility,
+                   "The rule of mask_visib: bop19 (BOP's, against the rendered depth or the depth "
+                   "PNG, per image whichever the files follow) or partition")
+      ->capture_default_str();
+  command
+      ->add_option("--delta", v.visib_delta_mm,
+                   "bop19 tolerance, mm: visible where d_model - d_measured <= delta")
+      ->capture_default_str();
+  command
+      ->add_option("--pixel-convention", args->pixels,
+                   "Pixel samples of mask/, mask_visib/, scene_gt_info.json: opencv or "
+                   "bop-toolkit (as the split was written)")
+      ->capture_default_str();
 
   return [args]() {
     VerifyOptions& options = args->verify;
+    options.visibility = parse_visibility_mode(args->visibility, "--visibility");
+    options.bop_pixels = parse_pixel_convention(args->pixels, "--pixel-convention");
     if (!args->scenes.empty()) parse_scene_range(args->scenes, options);
     if (args->focal_range.size() == 2) {
       options.focal_min_px = args->focal_range[0];

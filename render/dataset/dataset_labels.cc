@@ -53,10 +53,11 @@ void remove_stale_temporaries(const fs::path& dir) {
 
 /// The working memory of one image of a run.
 struct ImageBuffers {
-  RenderedFrame frame;
+  RenderedFrame frame;                // the label pass (kOpenCv)
+  RenderedFrame sampled;              // the BOP files' pass under PixelConvention::kBopToolkit
   std::vector<cv::Mat> visible;       // mask_visib
   std::vector<cv::Rect> visible_box;  // per visible mask: where it may be non-zero
-  std::vector<float> measured;        // the depth PNG, mm (empty without one)
+  std::vector<float> measured;        // the depth bop19 compares with, mm
   GrayPng depth_png;                  // the depth PNG's decoding buffers
 };
 
@@ -349,47 +350,47 @@ LabelsRunSummary DatasetLabeler::run(Progress* progress) {
     std::unique_ptr<ImageBuffers> owned = buffers.take();
     RenderedFrame& frame = owned->frame;
     renderer.render_into(camera.intrinsics, instances, {}, {}, frame);
+    // The pass behind mask/, mask_visib/ and scene_gt_info.json.
+    RenderedFrame& bop = options_.bop_pixels == PixelConvention::kOpenCv ? frame : owned->sampled;
+    if (&bop != &frame) {
+      renderer.render_into(sampling_camera(camera.intrinsics, options_.bop_pixels), instances, {},
+                           {}, bop);
+    }
 
+    const bool has_depth = scene.has_depth[job.slot];
     std::vector<float>& measured = owned->measured;
-    measured.clear();
-    if (scene.has_depth[job.slot]) {
+    if (has_depth) {
       read_measured_depth(scene.paths.depth(im_id), camera.depth_scale, scene.width, scene.height,
                           measured, owned->depth_png);
-    }
-    bool use_bop19 = false;
-    if (!measured.empty()) {
-      use_bop19 = options_.visibility == VisibilityMode::kBop19 ||
-                  (options_.visibility == VisibilityMode::kAuto &&
-                   !depth_is_rendered(measured, frame.labels.depth_mm, camera.depth_scale));
+    } else if (options_.visibility == VisibilityMode::kBop19) {
+      depth_as_read_back(bop.labels.depth_mm, camera.depth_scale, measured);
     }
     std::vector<cv::Mat>& visible = owned->visible;
     std::vector<cv::Rect>& visible_box = owned->visible_box;
-    clear_masks(visible, visible_box, static_cast<size_t>(count), frame.labels.height,
-                frame.labels.width);
-    if (use_bop19) {
-      bop19_into_zeros(renderer, camera.intrinsics, instances, frame, measured,
-                       options_.visib_delta_mm, visible);
+    clear_masks(visible, visible_box, static_cast<size_t>(count), bop.labels.height,
+                bop.labels.width);
+    if (options_.visibility == VisibilityMode::kBop19) {
+      bop19_into_zeros(renderer, camera.intrinsics, instances, bop, measured,
+                       options_.visib_delta_mm, visible, options_.bop_pixels);
     } else {
-      partition_into_zeros(frame.labels, frame.extent, count, visible);
+      partition_into_zeros(bop.labels, bop.extent, count, visible);
     }
     // Both masks of an instance are 0 outside its silhouette's box in the image.
     visible_box.resize(static_cast<size_t>(count));
     for (int i = 0; i < count; ++i) {
-      visible_box[i] =
-          to_cv_rect(in_image_box(frame.amodal[i], frame.labels.width, frame.labels.height));
+      visible_box[i] = to_cv_rect(in_image_box(bop.amodal[i], bop.labels.width, bop.labels.height));
     }
-    scene.infos[job.slot] =
-        frame_gt_info(frame, visible, measured.empty() ? frame.labels.depth_mm : measured);
+    // px_count_valid: the depth PNG's pixels > 0, the rendered depth's without one.
+    scene.infos[job.slot] = frame_gt_info(bop, visible, has_depth ? measured : bop.labels.depth_mm);
 
     if (job.write) {
       tbb::parallel_for(0, count, [&](int gt_id) {
-        write_mask_png(scene.paths.mask(im_id, gt_id), frame.amodal[gt_id].mask,
-                       visible_box[gt_id]);
+        write_mask_png(scene.paths.mask(im_id, gt_id), bop.amodal[gt_id].mask, visible_box[gt_id]);
         write_mask_png(scene.paths.mask_visib(im_id, gt_id), visible[gt_id], visible_box[gt_id]);
       });
       // Last: the image is complete.
       write_label_exr(scene.paths.labels(im_id), frame.labels, frame.extent);
-      (use_bop19 ? bop19 : partition).fetch_add(1);
+      (options_.visibility == VisibilityMode::kBop19 ? bop19 : partition).fetch_add(1);
     }
     buffers.give(std::move(owned));
     if (--scene.remaining == 0) finish_scene(scene);

@@ -22,10 +22,13 @@
 //     rule is one-sided, as bop_toolkit's: an object in front of the measured surface is visible.
 //     The masks of one image may overlap.
 //   - partition: the instance-id pass (DESIGN.md section 3): the masks partition the pixels.
-// VisibilityMode::kAuto (the default) takes bop19 where the image has measured depth and the
-// partition where it has none: no depth/{im_id:06d}.png, or a depth PNG that is the rendered depth
-// of the GT objects itself (every pixel within depth_scale / 2 of the label pass: data written by
-// `rdpn-render scenes`), which holds nothing that the rendering does not already say.
+// bop19 (the default) compares with the depth PNG where the image has one, and with the rendered
+// depth as its PNG would read back (depth_scale of scene_camera.json) where it has none. On a split
+// that `rdpn-render scenes` rendered with clean depth this gives back the files it wrote.
+// Pixel convention (geometry/pixel_convention.h): mask/, mask_visib/ and scene_gt_info.json are
+// rendered with the pixel samples of `bop_pixels` (kBopToolkit: a second pass through the moved
+// principal point; distances along the rays still use the image's cam_K, as bop_toolkit does);
+// the label file is always the kOpenCv pass.
 // px_count_valid counts the in-image silhouette pixels whose depth PNG value is > 0 (the rendered
 // depth without a depth PNG), as calc_gt_info.py does.
 //
@@ -68,7 +71,8 @@ struct LabelsDatasetOptions {
   std::string split;                  // e.g. "test", "train_pbr"
   std::filesystem::path models_dir;   // empty: DATASET/models
   int anchors_k = 32;                 // used only when the models folder has no anchors.json
-  VisibilityMode visibility = VisibilityMode::kAuto;
+  VisibilityMode visibility = VisibilityMode::kBop19;
+  PixelConvention bop_pixels = PixelConvention::kOpenCv;  // pixel samples of the BOP files
   double visib_delta_mm = 15.0;  // bop19 delta (bop_toolkit's calc_gt_info / calc_gt_masks: 15)
   bool overwrite = false;        // replace existing output files (see above)
 };

@@ -4,6 +4,7 @@
 
 #include <functional>
 
+#include "render/dataset/measured_depth.h"
 #include "render/dataset/visibility_masks.h"
 #include "render/io/image_io.h"
 #include "render/io/label_file.h"
@@ -25,6 +26,22 @@ fs::path temporary_scene_dir(const fs::path& split_dir, int scene_id) {
 
 }  // namespace
 
+void set_bop_visibility(const LabelRenderer& renderer, const std::vector<ExtraInstance>& extras,
+                        PixelConvention pixels, FrameRecord& frame) {
+  const Intrinsics& K = frame.camera.intrinsics;
+  std::vector<float> clean;
+  depth_as_read_back(frame.rendered.labels.depth_mm, frame.camera.depth_scale, clean);
+  if (pixels == PixelConvention::kOpenCv) {
+    frame.bop_amodal.clear();
+    frame.visible =
+        bop19_visible_masks(renderer, K, frame.gt, frame.rendered, clean, kBop19DeltaMm, pixels);
+    return;
+  }
+  RenderedFrame sampled = renderer.render(sampling_camera(K, pixels), frame.gt, {}, extras);
+  frame.visible = bop19_visible_masks(renderer, K, frame.gt, sampled, clean, kBop19DeltaMm, pixels);
+  frame.bop_amodal = std::move(sampled.amodal);
+}
+
 fs::path scene_lock_file(const fs::path& split_dir, int scene_id) {
   return split_dir / (".lock-" + zero_padded6(scene_id));
 }
@@ -39,9 +56,10 @@ std::vector<GtInfo> write_frame_files(const ScenePaths& paths, const FrameRecord
   const std::vector<float>& depth = frame.depth_mm.empty() ? labels.depth_mm : frame.depth_mm;
   const std::string where = paths.depth(frame.im_id).string();
   const int count = static_cast<int>(frame.gt.size());
-  RDPN_CHECK(static_cast<int>(frame.rendered.amodal.size()) == count) << "amodal masks missing";
-  // The partition masks and gt_info in one pass each (equal to visible_masks / compute_gt_info).
-  const std::vector<cv::Mat> visible = partition_masks(labels, count);
+  const std::vector<AmodalSilhouette>& amodal =
+      frame.bop_amodal.empty() ? frame.rendered.amodal : frame.bop_amodal;
+  RDPN_CHECK(static_cast<int>(amodal.size()) == count) << "amodal masks missing";
+  RDPN_CHECK(static_cast<int>(frame.visible.size()) == count) << "visible masks missing";
   cv::Mat depth_png;
   if (options.write_depth) {
     depth_png = depth_to_png16(depth, labels.width, labels.height, frame.camera.depth_scale, where);
@@ -59,12 +77,12 @@ std::vector<GtInfo> write_frame_files(const ScenePaths& paths, const FrameRecord
   }
   for (int gt_id = 0; gt_id < count; ++gt_id) {
     writes.emplace_back([&, gt_id] {
-      write_image(paths.mask(frame.im_id, gt_id), frame.rendered.amodal[gt_id].mask);
-      write_image(paths.mask_visib(frame.im_id, gt_id), visible[gt_id]);
+      write_image(paths.mask(frame.im_id, gt_id), amodal[gt_id].mask);
+      write_image(paths.mask_visib(frame.im_id, gt_id), frame.visible[gt_id]);
     });
   }
   tbb::parallel_for(size_t{0}, writes.size(), [&](size_t i) { writes[i](); });
-  return frame_gt_info(frame.rendered, visible, depth);
+  return frame_gt_info(amodal, labels.width, labels.height, frame.visible, depth);
 }
 
 SceneWriter::SceneWriter(const fs::path& split_dir, int scene_id, const SceneWriterOptions& options)

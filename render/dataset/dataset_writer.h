@@ -6,6 +6,7 @@
 #include <opencv2/core.hpp>
 #include <vector>
 
+#include "render/geometry/pixel_convention.h"
 #include "render/io/bop_io.h"
 #include "render/raycast/gt_info.h"
 #include "render/raycast/label_renderer.h"
@@ -20,6 +21,10 @@ struct FrameRecord {
   RenderedFrame rendered;       // labels + amodal silhouettes
   cv::Mat rgb;                  // CV_8UC3, BGR (OpenCV order); empty: no rgb/ file
   std::vector<float> depth_mm;  // depth written to depth/ (sensor depth); empty: the clean depth
+  // The BOP files' silhouettes: mask_visib/ (one per instance, CV_8U, 255 = visible) and the
+  // amodal silhouettes of mask/ and scene_gt_info.json (empty: rendered.amodal).
+  std::vector<cv::Mat> visible;
+  std::vector<AmodalSilhouette> bop_amodal;
 };
 
 struct SceneWriterOptions {
@@ -59,6 +64,13 @@ class SceneWriter {
   SceneCamera cameras_;
   SceneGtInfo gt_info_;
 };
+
+/// Sets frame.visible (and frame.bop_amodal under kBopToolkit) by BOP's bop19 rule against the
+/// frame's clean depth as its depth PNG reads back (delta kBop19DeltaMm; visibility_masks.h):
+/// what bop_toolkit's calc_gt_masks.py computes from clean depth PNGs. frame.rendered must be
+/// `renderer`'s label pass through frame.camera over frame.gt and `extras`.
+void set_bop_visibility(const LabelRenderer& renderer, const std::vector<ExtraInstance>& extras,
+                        PixelConvention pixels, FrameRecord& frame);
 
 /// Writes the per-image outputs of one frame into `paths` (mask/, mask_visib/, labels/, and
 /// depth/ and rgb/ when given) and returns its scene_gt_info entries. Used by SceneWriter and by

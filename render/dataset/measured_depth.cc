@@ -2,6 +2,7 @@
 // else OpenCV reads as uint16 through image_io.h.
 #include "render/dataset/measured_depth.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <opencv2/core.hpp>
@@ -78,17 +79,17 @@ void read_measured_depth(const fs::path& file, double depth_scale, int width, in
   }
 }
 
-bool depth_is_rendered(const std::vector<float>& measured_mm, const std::vector<float>& rendered_mm,
-                       double depth_scale) {
-  if (measured_mm.size() != rendered_mm.size()) return false;
-  const double half = 0.5 * depth_scale + 1e-6;
-  for (size_t i = 0; i < measured_mm.size(); ++i) {
-    const double rendered = rendered_mm[i];
-    if (std::abs(static_cast<double>(measured_mm[i]) - rendered) > half + 1e-6 * rendered) {
-      return false;
-    }
+void depth_as_read_back(const std::vector<float>& depth_mm, double depth_scale,
+                        std::vector<float>& out) {
+  RDPN_CHECK(depth_scale > 0 && std::isfinite(depth_scale)) << "depth_scale " << depth_scale;
+  const float scale = static_cast<float>(depth_scale);
+  const double max_value = 65535.0;
+  out.resize(depth_mm.size());
+  for (size_t i = 0; i < depth_mm.size(); ++i) {
+    // depth_to_png16's value (round half away from zero), then the reader's float32 product.
+    const double value = std::round(static_cast<double>(depth_mm[i]) / depth_scale);
+    out[i] = static_cast<float>(std::clamp(value, 0.0, max_value)) * scale;
   }
-  return true;
 }
 
 }  // namespace rdpn

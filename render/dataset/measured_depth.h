@@ -1,8 +1,7 @@
 #pragma once
 // Measured depth: a BOP split's depth PNGs read as bop_toolkit reads them (float32(value) *
-// float32(depth_scale), millimetres, row-major width * height, 0 = no measurement), and the test
-// whether such a depth is the label pass's own depth quantised (data `rdpn-render scenes` wrote;
-// the labels job's VisibilityMode::kAuto, dataset_labels.h).
+// float32(depth_scale), millimetres, row-major width * height, 0 = no measurement), and a
+// rendered depth as such a PNG would give it back (the depth the bop19 rule compares with).
 #include <filesystem>
 #include <vector>
 
@@ -20,10 +19,10 @@ std::vector<float> read_measured_depth(const std::filesystem::path& file, double
 void read_measured_depth(const std::filesystem::path& file, double depth_scale, int width,
                          int height, std::vector<float>& depth_mm, GrayPng& png);
 
-/// True when `measured_mm` is the label pass's depth quantised by a depth PNG of this scale:
-/// |measured - rendered| <= depth_scale / 2 (plus float rounding) at every pixel, 0 exactly where
-/// nothing was hit.
-bool depth_is_rendered(const std::vector<float>& measured_mm, const std::vector<float>& rendered_mm,
-                       double depth_scale);
+/// `depth_mm` as it reads back (read_measured_depth) from the depth PNG that depth_to_png16
+/// (image_io.h) writes at `depth_scale`: float32(round(depth / scale)) * float32(scale), mm; values
+/// beyond the PNG's range are clamped to it (writing them is an error).
+void depth_as_read_back(const std::vector<float>& depth_mm, double depth_scale,
+                        std::vector<float>& out);
 
 }  // namespace rdpn

@@ -426,6 +426,7 @@ FrameRecord RecipeRenderer::render_view(const RecipeScene& scene, int view) cons
   frame.gt = scene.ground_truth(view);
   const std::vector<ExtraInstance> extras = scene.extra_instances(view);
   frame.rendered = labels_->render(K, frame.gt, LabelPassOptions{}, extras);
+  set_bop_visibility(*labels_, extras, r.render.bop_pixels, frame);
 
   const uint64_t seed = seeds::view(r.seed, scene.scene_id, view);
   cv::Mat rgb;

@@ -91,7 +91,8 @@ bool mark_hidden(const AmodalSilhouette& amodal, const LabelImage& labels, uint3
 void bop19_into_zeros(const LabelRenderer& renderer, const Intrinsics& camera,
                       const std::vector<GtInstance>& instances, const RenderedFrame& frame,
                       const std::vector<float>& measured_mm, double delta_mm,
-                      std::vector<cv::Mat>& masks) {
+                      std::vector<cv::Mat>& masks, PixelConvention convention) {
+  const Intrinsics sampled = sampling_camera(camera, convention);
   const LabelImage& labels = frame.labels;
   const int width = labels.width, height = labels.height;
   RDPN_CHECK(measured_mm.size() == labels.pixel_count()) << "measured depth size";
@@ -111,7 +112,7 @@ void bop19_into_zeros(const LabelRenderer& renderer, const Intrinsics& camera,
     if (any_hidden) {
       alone.resize(std::max(alone.size(), hidden.size()));  // trace writes every hidden pixel
       const FrameScene scene(renderer.caster(), meshes, static_cast<int>(i));
-      scene.trace(camera, rect, alone.data(), hidden.data());
+      scene.trace(sampled, rect, alone.data(), hidden.data());
     }
     z_model.resize(static_cast<size_t>(rect.width()));
     for (int v = rect.v0; v < rect.v1; ++v) {
@@ -143,32 +144,37 @@ void partition_masks(const LabelImage& labels, int instance_count, std::vector<c
 std::vector<cv::Mat> bop19_visible_masks(const LabelRenderer& renderer, const Intrinsics& camera,
                                          const std::vector<GtInstance>& instances,
                                          const RenderedFrame& frame,
-                                         const std::vector<float>& measured_mm, double delta_mm) {
+                                         const std::vector<float>& measured_mm, double delta_mm,
+                                         PixelConvention convention) {
   std::vector<cv::Mat> masks;
-  bop19_visible_masks(renderer, camera, instances, frame, measured_mm, delta_mm, masks);
+  bop19_visible_masks(renderer, camera, instances, frame, measured_mm, delta_mm, masks, convention);
   return masks;
 }
 
 void bop19_visible_masks(const LabelRenderer& renderer, const Intrinsics& camera,
                          const std::vector<GtInstance>& instances, const RenderedFrame& frame,
                          const std::vector<float>& measured_mm, double delta_mm,
-                         std::vector<cv::Mat>& masks) {
+                         std::vector<cv::Mat>& masks, PixelConvention convention) {
   clear_masks(masks, {}, instances.size(), frame.labels.height, frame.labels.width);
-  bop19_into_zeros(renderer, camera, instances, frame, measured_mm, delta_mm, masks);
+  bop19_into_zeros(renderer, camera, instances, frame, measured_mm, delta_mm, masks, convention);
 }
 
 std::vector<GtInfo> frame_gt_info(const RenderedFrame& frame, const std::vector<cv::Mat>& visible,
                                   const std::vector<float>& valid_depth_mm) {
-  const LabelImage& labels = frame.labels;
-  const int width = labels.width, height = labels.height;
-  RDPN_CHECK(valid_depth_mm.size() == labels.pixel_count()) << "depth size";
-  RDPN_CHECK(visible.size() == frame.amodal.size()) << "visible masks";
-  std::vector<GtInfo> infos(frame.amodal.size());
+  return frame_gt_info(frame.amodal, frame.labels.width, frame.labels.height, visible,
+                       valid_depth_mm);
+}
+
+std::vector<GtInfo> frame_gt_info(const std::vector<AmodalSilhouette>& amodal_silhouettes,
+                                  int width, int height, const std::vector<cv::Mat>& visible,
+                                  const std::vector<float>& valid_depth_mm) {
+  RDPN_CHECK(valid_depth_mm.size() == static_cast<size_t>(width) * height) << "depth size";
+  RDPN_CHECK(visible.size() == amodal_silhouettes.size()) << "visible masks";
+  std::vector<GtInfo> infos(amodal_silhouettes.size());
   for (size_t i = 0; i < infos.size(); ++i) {
-    const AmodalSilhouette& amodal = frame.amodal[i];
+    const AmodalSilhouette& amodal = amodal_silhouettes[i];
     GtInfo& info = infos[i];
     info.px_count_all = amodal.px_count_all;
-    info.bbox_obj = amodal.bbox_obj;
     const PixelRect rect = in_image_box(amodal, width, height);
     int valid = 0, visib = 0;
     int u_min = width, v_min = height, u_max = -1, v_max = -1;
@@ -195,7 +201,10 @@ std::vector<GtInfo> frame_gt_info(const RenderedFrame& frame, const std::vector<
     RDPN_CHECK(visib == cv::countNonZero(visible[i])) << "visible pixels outside the silhouette";
     info.px_count_valid = valid;
     info.px_count_visib = visib;
-    if (visib > 0) info.bbox_visib = {u_min, v_min, u_max - u_min, v_max - v_min};
+    if (visib > 0) {  // calc_gt_info.py: both boxes only for an instance with visible pixels
+      info.bbox_obj = amodal.bbox_obj;
+      info.bbox_visib = {u_min, v_min, u_max - u_min, v_max - v_min};
+    }
     info.visib_fract =
         info.px_count_all > 0 ? static_cast<double>(info.px_count_visib) / info.px_count_all : 0.0;
   }

@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "render/geometry/camera.h"
+#include "render/geometry/pixel_convention.h"
 #include "render/io/bop_io.h"
 #include "render/io/label_file.h"
 #include "render/raycast/label_renderer.h"
@@ -14,25 +15,36 @@
 
 namespace rdpn {
 
+/// bop_toolkit's delta of the bop19 rule (calc_gt_info.py, calc_gt_masks.py), mm.
+constexpr double kBop19DeltaMm = 15.0;
+
 /// Visible masks (CV_8U, 255 = visible) by bop_toolkit's bop19 rule (see above) for a frame that
-/// `renderer` rendered with amodal silhouettes: d_model is the depth of each instance alone (the
-/// frame's own depth where the instance is the visible one, a trace of the instance alone where
-/// another hides it), `measured_mm` the measured depth (0 = none), delta in mm.
+/// `renderer` rendered with amodal silhouettes through sampling_camera(camera, convention)
+/// (pixel_convention.h): d_model is the depth of each instance alone (the frame's own depth where
+/// the instance is the visible one, a trace of the instance alone where another hides it),
+/// `measured_mm` the measured depth (0 = none; its pixels are the depth PNG's), delta in mm.
+/// Distances along the pixel rays use `camera` (the BOP file's cam_K), as bop_toolkit does.
 std::vector<cv::Mat> bop19_visible_masks(const LabelRenderer& renderer, const Intrinsics& camera,
                                          const std::vector<GtInstance>& instances,
                                          const RenderedFrame& frame,
-                                         const std::vector<float>& measured_mm, double delta_mm);
+                                         const std::vector<float>& measured_mm, double delta_mm,
+                                         PixelConvention convention = PixelConvention::kOpenCv);
 /// The same into `masks` (one per instance; masks of the right size are reused as zero_image
 /// of image_io.h does).
 void bop19_visible_masks(const LabelRenderer& renderer, const Intrinsics& camera,
                          const std::vector<GtInstance>& instances, const RenderedFrame& frame,
                          const std::vector<float>& measured_mm, double delta_mm,
-                         std::vector<cv::Mat>& masks);
+                         std::vector<cv::Mat>& masks,
+                         PixelConvention convention = PixelConvention::kOpenCv);
 
 /// scene_gt_info entries of a frame from its amodal silhouettes, `visible` masks and the depth
 /// that decides px_count_valid (> 0); equal to compute_gt_info (gt_info.h) for the partition
 /// masks and the same depth, in one pass over each instance's box.
 std::vector<GtInfo> frame_gt_info(const RenderedFrame& frame, const std::vector<cv::Mat>& visible,
+                                  const std::vector<float>& valid_depth_mm);
+/// The same from the amodal silhouettes of a frame of width x height.
+std::vector<GtInfo> frame_gt_info(const std::vector<AmodalSilhouette>& amodal, int width,
+                                  int height, const std::vector<cv::Mat>& visible,
                                   const std::vector<float>& valid_depth_mm);
 
 /// The instance-id partition masks (visible_masks of gt_info.h), one pass over the image.
@@ -64,6 +76,7 @@ void partition_into_zeros(const LabelImage& labels, const LabelExtent& extent, i
 void bop19_into_zeros(const LabelRenderer& renderer, const Intrinsics& camera,
                       const std::vector<GtInstance>& instances, const RenderedFrame& frame,
                       const std::vector<float>& measured_mm, double delta_mm,
-                      std::vector<cv::Mat>& masks);
+                      std::vector<cv::Mat>& masks,
+                      PixelConvention convention = PixelConvention::kOpenCv);
 
 }  // namespace rdpn

@@ -40,25 +40,25 @@ std::vector<cv::Mat> visible_masks(const LabelImage& labels, int instance_count)
   return masks;
 }
 
-std::vector<GtInfo> compute_gt_info(const RenderedFrame& frame,
-                                    const std::vector<float>& depth_mm) {
-  const LabelImage& labels = frame.labels;
-  RDPN_CHECK(depth_mm.size() == labels.pixel_count()) << "depth size";
-  const int count = static_cast<int>(frame.amodal.size());
-  const std::vector<cv::Mat> visible = visible_masks(labels, count);
-  std::vector<GtInfo> infos(count);
-  for (int i = 0; i < count; ++i) {
-    const AmodalSilhouette& amodal = frame.amodal[i];
+std::vector<GtInfo> compute_gt_info(const std::vector<AmodalSilhouette>& amodal_silhouettes,
+                                    const std::vector<cv::Mat>& visible,
+                                    const std::vector<float>& depth_mm, int width, int height) {
+  RDPN_CHECK(depth_mm.size() == static_cast<size_t>(width) * height) << "depth size";
+  RDPN_CHECK(visible.size() == amodal_silhouettes.size()) << "visible masks";
+  std::vector<GtInfo> infos(amodal_silhouettes.size());
+  for (size_t i = 0; i < infos.size(); ++i) {
+    const AmodalSilhouette& amodal = amodal_silhouettes[i];
     GtInfo& info = infos[i];
     info.px_count_all = amodal.px_count_all;
-    info.bbox_obj = amodal.bbox_obj;
     info.px_count_visib = cv::countNonZero(visible[i]);
+    // calc_gt_info.py: the silhouette's box only for an instance with visible pixels.
+    if (info.px_count_visib > 0) info.bbox_obj = amodal.bbox_obj;
     info.bbox_visib = mask_bbox(visible[i]);
     int valid = 0;
-    for (int v = 0; v < labels.height; ++v) {
+    for (int v = 0; v < height; ++v) {
       const uint8_t* row = amodal.mask.ptr<uint8_t>(v);
-      for (int u = 0; u < labels.width; ++u) {
-        if (row[u] && depth_mm[static_cast<size_t>(v) * labels.width + u] > 0) ++valid;
+      for (int u = 0; u < width; ++u) {
+        if (row[u] && depth_mm[static_cast<size_t>(v) * width + u] > 0) ++valid;
       }
     }
     info.px_count_valid = valid;
@@ -66,6 +66,13 @@ std::vector<GtInfo> compute_gt_info(const RenderedFrame& frame,
         info.px_count_all > 0 ? static_cast<double>(info.px_count_visib) / info.px_count_all : 0.0;
   }
   return infos;
+}
+
+std::vector<GtInfo> compute_gt_info(const RenderedFrame& frame,
+                                    const std::vector<float>& depth_mm) {
+  const LabelImage& labels = frame.labels;
+  const std::vector<cv::Mat> visible = visible_masks(labels, static_cast<int>(frame.amodal.size()));
+  return compute_gt_info(frame.amodal, visible, depth_mm, labels.width, labels.height);
 }
 
 }  // namespace rdpn

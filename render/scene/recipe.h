@@ -15,6 +15,7 @@
 #include "render/appearance/pbr_renderer.h"
 #include "render/appearance/sensor_noise.h"
 #include "render/geometry/camera.h"
+#include "render/geometry/pixel_convention.h"
 #include "render/scene/procedural_shapes.h"
 #include "render/util/range.h"
 
@@ -120,6 +121,8 @@ struct RenderSpec {
   bool pbr = true;  // false: the simple shading of shading.h
   PbrOptions pbr_options;
   bool write_labels = true;  // labels/{im_id:06d}.exr
+  // Pixel samples of mask/, mask_visib/ and scene_gt_info.json (geometry/pixel_convention.h).
+  PixelConvention bop_pixels = PixelConvention::kOpenCv;
 };
 
 /// Sensor effects (sensor_noise.h), applied per frame; depth noise goes to depth/ only, the

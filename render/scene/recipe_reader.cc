@@ -319,7 +319,7 @@ void read_render(const Ctx& ctx, const YAML::Node& node, Recipe& r) {
   const std::string path = "render";
   check_map(ctx, path, node,
             {"shading", "spp", "indirect_bounce", "shadows", "area_light_samples", "exposure",
-             "tone_map", "labels"});
+             "tone_map", "labels", "pixel_convention"});
   RenderSpec& s = r.render;
   std::string shading = s.pbr ? "pbr" : "simple";
   read_choice(ctx, path, node, "shading", shading, {"pbr", "simple"});
@@ -335,6 +335,9 @@ void read_render(const Ctx& ctx, const YAML::Node& node, Recipe& r) {
                            : tone == "reinhard" ? ToneMap::kReinhard
                                                 : ToneMap::kClamp;
   read_bool(ctx, path, node, "labels", s.write_labels);
+  std::string pixels = pixel_convention_name(s.bop_pixels);
+  read_choice(ctx, path, node, "pixel_convention", pixels, {"opencv", "bop-toolkit"});
+  s.bop_pixels = parse_pixel_convention(pixels, join(path, "pixel_convention"));
   if (!s.pbr) {
     for (const char* key :
          {"spp", "indirect_bounce", "shadows", "area_light_samples", "exposure", "tone_map"}) {

@@ -16,6 +16,12 @@ int line_of(const YAML::Node& node) {
   return node.Mark().line + 1;
 }
 
+// The text of a mapping key: the scalar itself, or the YAML of a complex key ("? [a, b]: 1"),
+// which then matches no expected key and is reported as unknown (never a YAML exception).
+std::string key_text(const YAML::Node& key) {
+  return key.IsScalar() ? key.Scalar() : YAML::Dump(key);
+}
+
 // Throws for the first key that one mapping holds twice, searching the whole tree.
 void check_unique_keys(const Context& ctx, const std::string& path, const YAML::Node& node) {
   if (node.IsSequence()) {
@@ -27,7 +33,7 @@ void check_unique_keys(const Context& ctx, const std::string& path, const YAML::
   if (!node.IsMap()) return;
   std::map<std::string, int> first_line;
   for (const auto& item : node) {
-    const std::string key = item.first.IsScalar() ? item.first.Scalar() : YAML::Dump(item.first);
+    const std::string key = key_text(item.first);
     const auto [seen, inserted] = first_line.emplace(key, line_of(item.first));
     if (!inserted) {
       throw_input_error(ctx.file, where(join(path, key), item.first), "each key once per mapping",
@@ -109,7 +115,7 @@ void check_map(const Context& ctx, const std::string& path, const YAML::Node& no
                const std::vector<std::string>& allowed) {
   if (!node.IsMap()) fail(ctx, path, node, "a map of keys");
   for (const auto& item : node) {
-    const std::string key = item.first.as<std::string>();
+    const std::string key = key_text(item.first);
     if (std::find(allowed.begin(), allowed.end(), key) != allowed.end()) continue;
     std::string list;
     for (const std::string& name : allowed) list += (list.empty() ? "" : ", ") + name;
@@ -400,7 +406,7 @@ void Section::get_choice(const std::string& name, const char* yes, const char* n
 void Section::finish() const {
   if (!node_ || !node_.IsMap()) return;
   for (const auto& item : node_) {
-    const std::string key = item.first.as<std::string>();
+    const std::string key = key_text(item.first);
     if (std::find(known_.begin(), known_.end(), key) != known_.end()) continue;
     std::string list;
     for (const std::string& name : known_) list += (list.empty() ? "" : ", ") + name;

@@ -43,10 +43,13 @@ std::vector<CheckRow> empty_check_rows(const VerifyOptions& o) {
   set(kGeometryPngDepth, "3b geometry: z of R obj + t = PNG depth", "instances", "mm",
       "scale/2 + " + format_value(o.depth_png_extra_mm) + " mm + " + format_value(o.depth_png_rel) +
           " z");
-  set(kMaskDisjoint, "4a masks: mask_visib of a frame disjoint", "images", "px", "0 px");
-  set(kMaskVisibLabels, "4b masks: mask_visib = label instance map", "instances", "px", "0 px");
-  set(kMaskVisibInside, "4c masks: mask_visib inside mask", "instances", "px", "0 px");
-  set(kMaskAmodal, "4d masks: mask = rendered amodal silhouette", "instances", "px", "0 px");
+  set(kMaskVisibRule,
+      o.visibility == VisibilityMode::kBop19
+          ? "4a masks: mask_visib = bop19 against the rendered or PNG depth"
+          : "4a masks: mask_visib = instance-id partition",
+      "instances", "px", "0 px");
+  set(kMaskVisibInside, "4b masks: mask_visib inside mask", "instances", "px", "0 px");
+  set(kMaskAmodal, "4c masks: mask = rendered amodal silhouette", "instances", "px", "0 px");
   set(kGtInfo, "5 scene_gt_info = recomputed at GT poses", "instances", "px",
       "exact; visib_fract " + format_value(o.visib_fract_tol));
   set(kRenderedInstance, "6a labels: instance map = rendered at GT poses", "images", "px", "0 px");
@@ -180,37 +183,32 @@ void check_stored_labels(const VerifyFrame& f, const ObjectDb& db, const VerifyO
   }
 }
 
-// Check 4: mask_visib disjoint, equal to the label instance map, inside mask; mask = amodal.
+// Check 4: mask_visib = the visibility rule, inside mask; mask = amodal silhouette.
 void check_masks(const VerifyFrame& f, const VerifyOptions& o, Tallies& t) {
   const int width = f.stored.width, height = f.stored.height;
   const size_t n_gt = f.gt.size();
-  int64_t overlap = 0;
-  std::vector<int64_t> visib_vs_labels(n_gt, 0), outside(n_gt, 0), amodal(n_gt, 0);
+  std::vector<int64_t> visib_vs_rule(n_gt, 0), outside(n_gt, 0), amodal(n_gt, 0);
   for (int v = 0; v < height; ++v) {
     for (int u = 0; u < width; ++u) {
-      const uint32_t id = f.stored.instance[static_cast<size_t>(v) * width + u];
-      int covering = 0;
       for (size_t g = 0; g < n_gt; ++g) {
         const bool visib = f.mask_visib[g].at<uint8_t>(v, u) != 0;
         const bool full = f.mask[g].at<uint8_t>(v, u) != 0;
-        covering += visib;
-        if (visib != (id == g + 1)) ++visib_vs_labels[g];
+        if (visib != (f.bop_visib[g].at<uint8_t>(v, u) != 0)) ++visib_vs_rule[g];
         if (visib && !full) ++outside[g];
-        if (full != (f.rendered.amodal[g].mask.at<uint8_t>(v, u) != 0)) ++amodal[g];
+        if (full != (f.bop_amodal[g].mask.at<uint8_t>(v, u) != 0)) ++amodal[g];
       }
-      if (covering > 1) ++overlap;
     }
   }
   const int m = o.max_examples;
-  t[kMaskDisjoint].item(
-      overlap > 0, double(overlap),
-      image_name(f) + ": " + std::to_string(overlap) + " pixels in more than one mask_visib", m);
+  const std::string rule = o.visibility == VisibilityMode::kBop19
+                               ? std::string("bop19 against the ") + f.visib_depth
+                               : std::string("the instance-id partition");
   for (size_t g = 0; g < n_gt; ++g) {
     const std::string who = instance_name(f, g) + ": ";
-    t[kMaskVisibLabels].item(visib_vs_labels[g] > 0, double(visib_vs_labels[g]),
-                             who + std::to_string(visib_vs_labels[g]) +
-                                 " pixels where mask_visib and the label instance map differ",
-                             m);
+    t[kMaskVisibRule].item(
+        visib_vs_rule[g] > 0, double(visib_vs_rule[g]),
+        who + std::to_string(visib_vs_rule[g]) + " pixels where mask_visib and " + rule + " differ",
+        m);
     t[kMaskVisibInside].item(outside[g] > 0, double(outside[g]),
                              who + std::to_string(outside[g]) + " mask_visib pixels outside mask",
                              m);
@@ -228,13 +226,8 @@ std::string box_text(const std::array<int, 4>& b) {
 
 // Check 5: scene_gt_info recomputed from the rendering at the GT poses.
 void check_gt_info(const VerifyFrame& f, const VerifyOptions& o, Tallies& t) {
-  // compute_gt_info reads only the instance map and the amodal silhouettes (cv::Mat: shared).
-  RenderedFrame reference;
-  reference.labels.width = f.rendered.labels.width;
-  reference.labels.height = f.rendered.labels.height;
-  reference.labels.instance = f.reference_instance;
-  reference.amodal = f.rendered.amodal;
-  const std::vector<GtInfo> expected = compute_gt_info(reference, f.depth_png_mm);
+  const std::vector<GtInfo> expected = compute_gt_info(
+      f.bop_amodal, f.bop_visib, f.depth_png_mm, f.rendered.labels.width, f.rendered.labels.height);
   const int m = o.max_examples;
   for (size_t g = 0; g < f.gt.size(); ++g) {
     const std::string who = instance_name(f, g) + ": ";

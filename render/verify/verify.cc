@@ -10,6 +10,8 @@
 #include <chrono>
 #include <optional>
 
+#include "render/dataset/measured_depth.h"
+#include "render/dataset/visibility_masks.h"
 #include "render/io/image_io.h"
 #include "render/util/error.h"
 #include "render/verify/label_checks.h"
@@ -110,6 +112,57 @@ cv::Mat read_mask(const fs::path& file, int width, int height) {
   return mask;
 }
 
+/// Pixels where two sets of masks differ, summed over the instances.
+int64_t differing_pixels(const std::vector<cv::Mat>& a, const std::vector<cv::Mat>& b) {
+  int64_t count = 0;
+  for (size_t g = 0; g < a.size(); ++g) {
+    cv::Mat differ;
+    cv::compare(a[g], b[g], differ, cv::CMP_NE);
+    count += cv::countNonZero(differ);
+  }
+  return count;
+}
+
+/// f.bop_amodal, f.bop_visib and f.visib_depth: what mask/ and mask_visib/ of the image must be
+/// under the options' pixel convention and visibility rule. bop19 is tried against the depth the
+/// image was rendered with (the label file's, as its PNG reads back: what `scenes` compares with)
+/// and against the depth PNG (what `labels` compares with); the one the files follow is kept (the
+/// nearer one when neither is).
+void expect_bop_masks(const LabelRenderer& renderer, const VerifyOptions& o,
+                      const fs::path& depth_png, VerifyFrame& f) {
+  const Intrinsics& K = f.camera.intrinsics;
+  RenderedFrame sampled;
+  if (o.bop_pixels != PixelConvention::kOpenCv) {
+    sampled = renderer.render(sampling_camera(K, o.bop_pixels), f.gt);
+  }
+  const RenderedFrame& bop = o.bop_pixels == PixelConvention::kOpenCv ? f.rendered : sampled;
+  f.bop_amodal = bop.amodal;
+  if (o.visibility == VisibilityMode::kPartition) {
+    LabelImage reference;  // the instance map with what hides the GT objects (check 6a's)
+    reference.width = K.width;
+    reference.height = K.height;
+    reference.instance =
+        o.bop_pixels == PixelConvention::kOpenCv ? f.reference_instance : bop.labels.instance;
+    f.bop_visib = partition_masks(reference, static_cast<int>(f.gt.size()));
+    return;
+  }
+  std::vector<float> rendered_depth;
+  depth_as_read_back(f.stored.depth_mm, f.camera.depth_scale, rendered_depth);
+  f.bop_visib =
+      bop19_visible_masks(renderer, K, f.gt, bop, rendered_depth, o.visib_delta_mm, o.bop_pixels);
+  f.visib_depth = "rendered depth";
+  const int64_t rendered_differ = differing_pixels(f.bop_visib, f.mask_visib);
+  if (rendered_differ == 0) return;
+  const std::vector<float> png_depth =
+      read_measured_depth(depth_png, f.camera.depth_scale, K.width, K.height);
+  std::vector<cv::Mat> png_visib =
+      bop19_visible_masks(renderer, K, f.gt, bop, png_depth, o.visib_delta_mm, o.bop_pixels);
+  if (differing_pixels(png_visib, f.mask_visib) < rendered_differ) {
+    f.bop_visib = std::move(png_visib);
+    f.visib_depth = "depth PNG";
+  }
+}
+
 }  // namespace
 
 VerifyFrame DatasetVerifier::load_frame(int scene_id, int im_id) const {
@@ -151,6 +204,7 @@ VerifyFrame DatasetVerifier::load_frame(int scene_id, int im_id) const {
       f.reference_instance[i] = 0;
     }
   }
+  expect_bop_masks(*renderer_, options_, sc.paths.depth(im_id), f);
   std::vector<RayHit>().swap(f.rendered.hits);  // not needed by the checks: free 20 B a pixel
   return f;
 }

@@ -25,6 +25,10 @@ struct VerifyFrame {
   std::vector<cv::Mat> mask_visib;  // mask_visib/, CV_8U, one per instance
   cv::Mat rgb;                      // rgb/ (BGR) when present, else empty
   RenderedFrame rendered;           // the GT poses rendered again (hits left empty)
+  // The BOP files as the visibility rule and pixel convention of VerifyOptions give them:
+  std::vector<AmodalSilhouette> bop_amodal;  // mask/ (rendered.amodal under kOpenCv)
+  std::vector<cv::Mat> bop_visib;            // mask_visib/, CV_8U, one per instance
+  const char* visib_depth = "";              // bop19: which depth bop_visib compared with
   // rendered.labels.instance with pixels hidden by geometry outside the ground truth set to 0.
   std::vector<uint32_t> reference_instance;
 };

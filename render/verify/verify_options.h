@@ -4,6 +4,10 @@
 #include <limits>
 #include <string>
 
+#include "render/dataset/visibility_masks.h"
+#include "render/geometry/pixel_convention.h"
+#include "render/raycast/visibility_mode.h"
+
 namespace rdpn {
 
 /// Options of a verification run; tolerances in millimetres unless named otherwise.
@@ -12,6 +16,12 @@ struct VerifyOptions {
   std::string split;                  // e.g. "train_pbr", "test"
   std::filesystem::path models_dir;   // empty: DATASET/models
   int default_anchors = 32;           // K, used only when models has no anchors.json
+  // The rule mask_visib and scene_gt_info follow (dataset_labels.h): bop19 against the depth the
+  // image was rendered with (the label file's, as its PNG reads back: `scenes`) or against the
+  // depth PNG (`labels` on measured depth), per image whichever the files follow; or partition.
+  VisibilityMode visibility = VisibilityMode::kBop19;
+  double visib_delta_mm = kBop19DeltaMm;
+  PixelConvention bop_pixels = PixelConvention::kOpenCv;  // of mask/, mask_visib/, gt_info
   // Scene ids to check: [scene_first, scene_last], inclusive (defaults: all).
   int scene_first = 0;
   int scene_last = std::numeric_limits<int>::max();

@@ -90,6 +90,7 @@ int main(int argc, char** argv) {
          record.camera.intrinsics = frames[i].first;
          record.gt = frames[i].second;
          record.rendered = rendered[i];
+         rdpn::set_bop_visibility(renderer, {}, rdpn::PixelConvention::kOpenCv, record);
          record.rgb =
              rdpn::shade_simple(renderer, frames[i].first, frames[i].second, rendered[i].hits, 1);
          rdpn::write_frame_files(paths, record, {});

@@ -55,6 +55,8 @@ void write_labels_only_scene(const rdpn::RecipeRenderer& renderer, const rdpn::R
     frame.camera.cam_from_world = scene.cam_from_world[view];
     frame.gt = scene.ground_truth(view);
     frame.rendered = renderer.render_labels(scene, view);
+    rdpn::set_bop_visibility(renderer.labels(), scene.extra_instances(view),
+                             rdpn::PixelConvention::kOpenCv, frame);
     writer.add_frame(frame);
   }
   writer.finish();

@@ -403,7 +403,7 @@ TEST_F(LabelsHandMade, JpgRgbNoDepthAndPerImageCameras) {
 
   const LabelsRunSummary summary = label_dataset(options());
   EXPECT_EQ(summary.images_written, 3);
-  EXPECT_EQ(summary.images_partition, 3);
+  EXPECT_EQ(summary.images_bop19, 3);  // against the rendered depth: there is no depth PNG
   const ObjectDb db = ObjectDb::load(dir_ / "data" / "models");
   const LabelRenderer renderer(db);
   const SceneCamera cameras = read_scene_camera(scene_.scene_camera(), 64, 48);
@@ -412,8 +412,12 @@ TEST_F(LabelsHandMade, JpgRgbNoDepthAndPerImageCameras) {
   for (const auto& [im_id, instances] : gt) {
     const RenderedFrame expected = renderer.render(cameras.at(im_id).intrinsics, instances);
     EXPECT_TRUE(labels_equal(read_label_exr(scene_.labels(im_id)), expected.labels)) << im_id;
-    const std::vector<cv::Mat> visible = visible_masks(expected.labels, instances.size());
-    const std::vector<GtInfo> gt_info = compute_gt_info(expected, expected.labels.depth_mm);
+    std::vector<float> read_back;
+    depth_as_read_back(expected.labels.depth_mm, cameras.at(im_id).depth_scale, read_back);
+    const std::vector<cv::Mat> visible = bop19_visible_masks(
+        renderer, cameras.at(im_id).intrinsics, instances, expected, read_back, kBop19DeltaMm);
+    const std::vector<GtInfo> gt_info =
+        compute_gt_info(expected.amodal, visible, expected.labels.depth_mm, 64, 48);
     ASSERT_EQ(info.at(im_id).size(), instances.size());
     for (size_t i = 0; i < instances.size(); ++i) {
       EXPECT_EQ(cv::countNonZero(read_image(scene_.mask(im_id, i)) != expected.amodal[i].mask), 0);
@@ -427,7 +431,7 @@ TEST_F(LabelsHandMade, JpgRgbNoDepthAndPerImageCameras) {
   EXPECT_FALSE(fs::exists(scene_.dir / "depth"));
 }
 
-TEST_F(LabelsHandMade, RenderedDepthMeansPartitionInAutoMode) {
+TEST_F(LabelsHandMade, Bop19ByDefaultAndThePartitionOnRequest) {
   write_dataset_camera();
   const SceneGt gt = {{0, {at(1, 0, 0, 500), at(2, 0, 0, 510)}}};
   write_split(gt, {camera_});
@@ -435,17 +439,18 @@ TEST_F(LabelsHandMade, RenderedDepthMeansPartitionInAutoMode) {
   const LabelRenderer renderer(db);
   const RenderedFrame frame = renderer.render(camera_, gt.at(0));
   write_new_image(scene_.depth(0), depth_to_png16(frame.labels.depth_mm, 64, 48, 0.1, "test"));
-  // The back quad is 10 mm behind: bop19 would call the hidden part visible; the depth PNG is
-  // the rendering itself, so auto keeps the partition ...
-  EXPECT_EQ(label_dataset(options()).images_partition, 1);
-  const cv::Mat back = read_image(scene_.mask_visib(0, 1));
-  EXPECT_EQ(back.at<uint8_t>(20, 25), 0);
-  // ... and bop19 on request gives bop_toolkit's overlapping masks.
-  LabelsDatasetOptions bop19 = options();
-  bop19.visibility = VisibilityMode::kBop19;
-  bop19.overwrite = true;
-  EXPECT_EQ(label_dataset(bop19).images_bop19, 1);
+  // The back quad is 10 mm behind the front one: by BOP's rule (within 15 mm of the depth) its
+  // hidden part is visible, as in BOP's own datasets; the masks overlap ...
+  EXPECT_EQ(label_dataset(options()).images_bop19, 1);
   EXPECT_EQ(read_image(scene_.mask_visib(0, 1)).at<uint8_t>(20, 25), 255);
+  EXPECT_EQ(read_image(scene_.mask_visib(0, 0)).at<uint8_t>(20, 25), 255);
+  // ... and the partition on request gives the label file's instance map.
+  LabelsDatasetOptions partition = options();
+  partition.visibility = VisibilityMode::kPartition;
+  partition.overwrite = true;
+  EXPECT_EQ(label_dataset(partition).images_partition, 1);
+  EXPECT_EQ(read_image(scene_.mask_visib(0, 1)).at<uint8_t>(20, 25), 0);
+  EXPECT_EQ(read_image(scene_.mask_visib(0, 0)).at<uint8_t>(20, 25), 255);
 }
 
 TEST_F(LabelsHandMade, ClearErrors) {
@@ -539,19 +544,18 @@ TEST(LabelsGtInfo, EqualsComputeGtInfoAndVisibleMasks) {
   EXPECT_GT(info[2].px_count_all, info[2].px_count_valid) << "instance 2 is truncated";
 }
 
-TEST(LabelsDepth, MeasuredDepthAndRenderedDepthTest) {
+TEST(LabelsDepth, MeasuredDepthReadsWhatTheRenderedDepthReadsBackAs) {
   const fs::path dir = test::fresh_temp_dir();
   std::vector<float> rendered = {0.0f, 500.04f, 1234.56f, 0.0f};
   write_image(dir / "d.png", depth_to_png16(rendered, 2, 2, 0.1, "test"));
   const std::vector<float> measured = read_measured_depth(dir / "d.png", 0.1, 2, 2);
   EXPECT_EQ(measured[1], static_cast<float>(5000) * 0.1f);
-  EXPECT_TRUE(depth_is_rendered(measured, rendered, 0.1));
-  std::vector<float> noisy = measured;
-  noisy[2] += 0.1f;
-  EXPECT_FALSE(depth_is_rendered(noisy, rendered, 0.1));
-  noisy = measured;
-  noisy[3] = 0.1f;  // measured where nothing was rendered
-  EXPECT_FALSE(depth_is_rendered(noisy, rendered, 0.1));
+  // The rendered depth read back without a file: bit for bit the PNG's.
+  std::vector<float> read_back;
+  depth_as_read_back(rendered, 0.1, read_back);
+  ASSERT_EQ(read_back.size(), measured.size());
+  for (size_t i = 0; i < measured.size(); ++i) EXPECT_EQ(read_back[i], measured[i]) << i;
+  EXPECT_NE(read_back[2], rendered[2]) << "quantised to 0.1 mm";
   const std::string message = error_of([&] { read_measured_depth(dir / "d.png", 0.1, 3, 2); });
   EXPECT_NE(message.find("d.png"), std::string::npos) << message;
   write_image(dir / "rgb.png", cv::Mat(2, 2, CV_8UC3, cv::Scalar(1, 2, 3)));

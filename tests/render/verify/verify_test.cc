@@ -121,6 +121,7 @@ fs::path make_dataset(const fs::path& root) {
     frame.gt = {{1, pose(0.3 + 0.2 * im_id, -0.5, 0.7, {-25.0 + 5 * im_id, -8, 420})},
                 {2, pose(-0.4, 0.6 + 0.1 * im_id, 0.2, {30, 10.0 - 4 * im_id, 470})}};
     frame.rendered = renderer.render(camera.intrinsics, frame.gt);
+    set_bop_visibility(renderer, {}, PixelConvention::kOpenCv, frame);
     frame.rgb =
         cv::Mat(camera.intrinsics.height, camera.intrinsics.width, CV_8UC3, cv::Scalar(40, 60, 80));
     writer.add_frame(frame);
@@ -293,9 +294,9 @@ TEST(VerifyTest, MaskVisibShiftedByOnePixelIsCaught) {
         .copyTo(shifted(cv::Rect(1, 0, mask.cols - 1, mask.rows)));
     write_image(file, shifted);
   });
-  expect_caught(result, "4b");
-  EXPECT_EQ(row(result, "4b").failures, 1);
-  EXPECT_NE(row(result, "4b").examples.at(0).find("scene 0 im 1 gt 0"), std::string::npos);
+  expect_caught(result, "4a");
+  EXPECT_EQ(row(result, "4a").failures, 1);
+  EXPECT_NE(row(result, "4a").examples.at(0).find("scene 0 im 1 gt 0"), std::string::npos);
   EXPECT_EQ(row(result, "1").failures, 0);  // the label file itself is fine
 }
 

@@ -4,6 +4,8 @@
 //   bare-1    the same with single rays
 //   labels    the label pass: depth, instance, object coordinates, region, residual
 //   labels+am the label pass with the amodal silhouettes of every instance (the full pass)
+//   bop19     mask_visib by BOP's bop19 rule (what `scenes` writes: hidden pixels traced alone)
+//   partition mask_visib by the instance-id partition (what `scenes` wrote before), for reference
 //   write     encoding and writing every file of a frame (depth, masks, labels EXR, rgb)
 // Every figure is the median over rounds in which all variants run back to back, and the ratios
 // to the floor are taken within this one run.
@@ -19,6 +21,7 @@
 
 #include "render/appearance/shading.h"
 #include "render/dataset/dataset_writer.h"
+#include "render/dataset/visibility_masks.h"
 #include "render/io/bop_io.h"
 #include "render/models/object_db.h"
 #include "render/raycast/label_renderer.h"
@@ -70,6 +73,7 @@ int main(int argc, char** argv) {
   rdpn::LabelPassOptions no_amodal;
   no_amodal.amodal = false;
   std::vector<rdpn::RenderedFrame> rendered(frames.size());
+  std::vector<rdpn::FrameRecord> records(frames.size());
   std::vector<Variant> variants = {
       {"bare", [&](size_t i) { renderer.trace_primary(frames[i].first, frames[i].second); }, {}},
       {"bare-1",
@@ -83,14 +87,24 @@ int main(int argc, char** argv) {
       {"labels+am",
        [&](size_t i) { rendered[i] = renderer.render(frames[i].first, frames[i].second); },
        {}},
-      {"write",
+      {"bop19",
        [&](size_t i) {
-         rdpn::FrameRecord record;
+         rdpn::FrameRecord& record = records[i];
          record.im_id = static_cast<int>(i);
          record.camera.intrinsics = frames[i].first;
          record.gt = frames[i].second;
          record.rendered = rendered[i];
          rdpn::set_bop_visibility(renderer, {}, rdpn::PixelConvention::kOpenCv, record);
+       },
+       {}},
+      {"partition",
+       [&](size_t i) {
+         rdpn::partition_masks(rendered[i].labels, static_cast<int>(frames[i].second.size()));
+       },
+       {}},
+      {"write",
+       [&](size_t i) {
+         rdpn::FrameRecord& record = records[i];
          record.rgb =
              rdpn::shade_simple(renderer, frames[i].first, frames[i].second, rendered[i].hits, 1);
          rdpn::write_frame_files(paths, record, {});
@@ -115,8 +129,9 @@ int main(int argc, char** argv) {
     std::printf("%-10s %10.1f %10.2f %16.2f\n", variant.name.c_str(), fps, 1000.0 / fps,
                 floor_fps / fps);
   }
-  const double full = 1.0 / median(variants[3].fps) + 1.0 / median(variants[4].fps);
-  std::printf("everything (labels+am + write): %.1f frames/s\n", 1.0 / full);
+  const double full =
+      1.0 / median(variants[3].fps) + 1.0 / median(variants[4].fps) + 1.0 / median(variants[6].fps);
+  std::printf("everything (labels+am + bop19 + write): %.1f frames/s\n", 1.0 / full);
   fs::remove_all(out);
   return 0;
 }

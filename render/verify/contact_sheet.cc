@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 #include <opencv2/imgproc.hpp>
+#include <optional>
+#include <string>
 #include <vector>
 
 #include "render/io/bop_io.h"
@@ -94,6 +96,16 @@ cv::Mat to_tile(const cv::Mat& image, int width, int interpolation) {
   return tile;
 }
 
+/// Throws rdpn::Error naming `file` unless `image` is of `size` (which `where` gave).
+void check_image_size(const fs::path& file, const cv::Mat& image, const cv::Size& size,
+                      const std::string& where) {
+  if (image.size() == size) return;
+  throw_input_error(
+      file.string(), "size",
+      std::to_string(size.width) + " x " + std::to_string(size.height) + " (" + where + ")",
+      std::to_string(image.cols) + " x " + std::to_string(image.rows));
+}
+
 }  // namespace
 
 cv::Mat make_contact_sheet(const ContactSheetOptions& options) {
@@ -117,6 +129,11 @@ cv::Mat make_contact_sheet(const ContactSheetOptions& options) {
     }
   }
   if (frames.empty()) throw_input_error(split_dir.string(), "", "complete scenes", "none");
+  std::optional<cv::Size> dataset_size;
+  if (fs::exists(options.dataset_dir / "camera.json")) {
+    const ImageCamera camera = read_camera_json(options.dataset_dir / "camera.json");
+    dataset_size = cv::Size(camera.intrinsics.width, camera.intrinsics.height);
+  }
   const int rows = std::min<int>(options.images, static_cast<int>(frames.size()));
   std::vector<cv::Mat> lines;
   for (int row = 0; row < rows; ++row) {
@@ -124,10 +141,16 @@ cv::Mat make_contact_sheet(const ContactSheetOptions& options) {
     cv::Mat rgb = read_image(f.paths.rgb(f.im_id));
     if (rgb.channels() == 1) cv::cvtColor(rgb, rgb, cv::COLOR_GRAY2BGR);
     const cv::Mat depth = read_image(f.paths.depth(f.im_id));
-    if (depth.type() != CV_16U || depth.size() != rgb.size()) {
-      throw_input_error(f.paths.depth(f.im_id).string(), "", "uint16 depth of the image size",
-                        "another image");
+    if (depth.type() != CV_16U) {
+      throw_input_error(f.paths.depth(f.im_id).string(), "", "a uint16 depth PNG",
+                        std::to_string(depth.channels()) + " channel(s) of OpenCV depth " +
+                            std::to_string(depth.depth()));
     }
+    // The image size is the camera's (camera.json) where there is one, else the depth's.
+    const cv::Size size = dataset_size ? *dataset_size : depth.size();
+    const std::string where = dataset_size ? "camera.json" : "the depth image";
+    check_image_size(f.paths.depth(f.im_id), depth, size, where);
+    check_image_size(f.paths.rgb(f.im_id), rgb, size, where);
     const int w = options.tile_width;
     std::vector<cv::Mat> tiles = {
         to_tile(rgb, w, cv::INTER_AREA), to_tile(depth_tile(depth), w, cv::INTER_NEAREST),

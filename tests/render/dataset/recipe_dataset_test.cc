@@ -22,6 +22,7 @@
 #include "render/io/label_file.h"
 #include "render/models/object_db.h"
 #include "render/scene/recipe_reader.h"
+#include "render/util/atomic_file.h"
 #include "render/util/file_lock.h"
 #include "tests/render/test_meshes.h"
 #include "tests/render/test_paths.h"
@@ -271,6 +272,24 @@ TEST_F(RecipeDataset, ContactSheetHasARowPerFrame) {
   EXPECT_NE(run("preview --dataset " + (dir_ / "data").string() + " --split nope --out " +
                 sheet.string()),
             0);
+}
+
+TEST_F(RecipeDataset, ContactSheetNamesTheImageOfTheWrongSize) {
+  ASSERT_EQ(run(scenes(dir_ / "data", "--scenes 0")), 0);
+  ScenePaths paths{dir_ / "data" / "train_pbr" / "000000"};
+  write_image(paths.rgb(0), cv::Mat(30, 40, CV_8UC3, cv::Scalar(1, 2, 3)));
+  const std::string log = (dir_ / "log.txt").string();
+  const int code = std::system((test::render_binary().string() + " preview --dataset " +
+                                (dir_ / "data").string() + " --split train_pbr --out " +
+                                (dir_ / "sheet.png").string() + " > " + log + " 2>&1")
+                                   .c_str());
+  EXPECT_NE(code, 0);
+  const std::string message = read_file(log);
+  // The RGB image is named, with what was expected and found; the depth file is not blamed.
+  for (const char* part : {"rgb/000000.png", "64 x 48", "40 x 30"}) {
+    EXPECT_NE(message.find(part), std::string::npos) << part << ": " << message;
+  }
+  EXPECT_EQ(message.find("depth/000000.png"), std::string::npos) << message;
 }
 
 TEST_F(RecipeDataset, BadRecipesAndOptionsAreClearErrors) {

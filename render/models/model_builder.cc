@@ -134,12 +134,31 @@ void assign_ids(std::vector<ModelSource>& sources) {
             [](const ModelSource& a, const ModelSource& b) { return a.obj_id < b.obj_id; });
 }
 
+/// Throws rdpn::Error naming `file` unless the mesh has a surface: some triangle of non-zero area
+/// (a model without one is never hit by a ray, and one whose vertices coincide has diameter 0,
+/// the unit of ADD(-S)).
+void check_has_surface(const fs::path& file, const TriangleMesh& mesh, double diameter_mm) {
+  double twice_area = 0;
+  for (const auto& face : mesh.faces) {
+    const Eigen::Vector3d a = mesh.vertices_mm[face[0]].cast<double>();
+    const Eigen::Vector3d b = mesh.vertices_mm[face[1]].cast<double>();
+    const Eigen::Vector3d c = mesh.vertices_mm[face[2]].cast<double>();
+    twice_area += (b - a).cross(c - a).norm();
+  }
+  if (twice_area > 0 && diameter_mm > 0) return;
+  throw_input_error(file.string(), "", "a model with a surface (triangles of non-zero area)",
+                    std::to_string(mesh.faces.size()) + " triangles of zero area over " +
+                        std::to_string(mesh.vertices_mm.size()) + " vertices, diameter " +
+                        std::to_string(diameter_mm) + " mm");
+}
+
 void build_model(const ModelSource& source, LengthUnit unit, double scale,
                  const ModelBuildOptions& options, const std::map<int, json>& given_symmetries,
                  ObjectModel& model) {
   model.obj_id = source.obj_id;
   model.mesh = import_mesh(source.file, unit);
   model.info = compute_model_info(model.mesh);
+  check_has_surface(source.file, model.mesh, model.info.diameter_mm);
   // Carried from a BOP models folder: translations scaled to mm.
   if (source.symmetries) model.info.symmetries = scaled_symmetries(*source.symmetries, scale);
   if (const auto given = given_symmetries.find(source.obj_id); given != given_symmetries.end()) {

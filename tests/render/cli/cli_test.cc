@@ -117,5 +117,30 @@ TEST_F(Cli, UnknownObjectIdIsAClearError) {
   EXPECT_FALSE(fs::exists(dir_ / "data" / "train_synt" / "000000"));
 }
 
+TEST_F(Cli, AModelWithoutSurfaceIsAClearError) {
+  // Three triangles whose vertices lie on one line (zero area), and one whose vertices coincide.
+  const std::string line =
+      "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\n"
+      "property float z\nelement face 1\nproperty list uchar int vertex_indices\nend_header\n"
+      "0 0 0\n10 0 0\n20 0 0\n3 0 1 2\n";
+  const std::string point =
+      "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\n"
+      "property float z\nelement face 1\nproperty list uchar int vertex_indices\nend_header\n"
+      "5 5 5\n5 5 5\n5 5 5\n3 0 1 2\n";
+  for (const auto& [name, text] : {std::pair<std::string, std::string>{"line.ply", line},
+                                   std::pair<std::string, std::string>{"point.ply", point}}) {
+    const fs::path file = dir_ / name;
+    test::write_text(file, text);
+    const fs::path out = dir_ / ("out-" + name);
+    const Outcome outcome =
+        run("models --in " + file.string() + " --out " + out.string() + " --anchors 1");
+    EXPECT_EQ(outcome.exit_code, 2) << outcome.output;
+    for (const char* part : {name.c_str(), "non-zero area", "zero area"}) {
+      EXPECT_NE(outcome.output.find(part), std::string::npos) << part << ": " << outcome.output;
+    }
+    EXPECT_FALSE(fs::exists(out / "models_info.json")) << "nothing written for " << name;
+  }
+}
+
 }  // namespace
 }  // namespace rdpn

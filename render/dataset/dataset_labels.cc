@@ -145,6 +145,16 @@ DatasetLabeler::DatasetLabeler(LabelsDatasetOptions options) : options_(std::mov
     throw_input_error(split_dir.string(), "", "scene folders named by six digits (000000, ...)",
                       "none");
   }
+  // One labels run per split at a time, from before it looks at what exists until it is done.
+  const fs::path lock_file = labels_lock_file(split_dir);
+  std::optional<FileLock> taken = FileLock::try_lock(lock_file);
+  if (!taken) {
+    throw_input_error(split_dir.string(), "",
+                      "a split that no other `rdpn-render labels` run is writing",
+                      "it is being written by " + FileLock::holder(lock_file) + " (it holds " +
+                          lock_file.filename().string() + "); run again when it is done");
+  }
+  lock_.emplace(std::move(*taken));
 
   // Scene files first (cheap), then the models.
   for (int scene_id : scene_ids) {
@@ -401,6 +411,10 @@ LabelsRunSummary DatasetLabeler::run(Progress* progress) {
   summary.images_bop19 = bop19;
   summary.images_partition = partition;
   return summary;
+}
+
+fs::path labels_lock_file(const fs::path& split_dir) {
+  return split_dir / ".lock-labels";
 }
 
 LabelsRunSummary label_dataset(const LabelsDatasetOptions& options, Progress* progress) {

@@ -52,6 +52,7 @@
 #include <filesystem>
 #include <memory>
 #include <opencv2/core.hpp>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -61,6 +62,7 @@
 #include "render/models/object_db.h"
 #include "render/raycast/label_renderer.h"
 #include "render/raycast/visibility_mode.h"
+#include "render/util/file_lock.h"
 
 namespace rdpn {
 
@@ -93,8 +95,9 @@ struct LabelsRunSummary {
 /// One run over a split. The constructor reads and checks everything before anything is written:
 /// it throws rdpn::Error naming the file and field for a missing split, scene_gt.json or
 /// scene_camera.json, an im_id without camera, an unknown obj_id, an image size that cannot be
-/// found (no rgb/, gray/ or depth/ image and no DATASET/camera.json), or existing files without
-/// `overwrite` (the message lists them; nothing was written).
+/// found (no rgb/, gray/ or depth/ image and no DATASET/camera.json), existing files without
+/// `overwrite` (the message lists them; nothing was written), or another labeler of the split
+/// (labels_lock_file).
 class DatasetLabeler {
  public:
   explicit DatasetLabeler(LabelsDatasetOptions options);
@@ -114,8 +117,13 @@ class DatasetLabeler {
   LabelsDatasetOptions options_;
   std::unique_ptr<ObjectDb> db_;
   std::vector<std::unique_ptr<Scene>> scenes_;
+  std::optional<FileLock> lock_;  // labels_lock_file of the split, held for the labeler's life
   bool ran_ = false;
 };
+
+/// SPLIT/.lock-labels: a DatasetLabeler holds it from its construction to its end; a second
+/// labeler of the same split meanwhile throws rdpn::Error naming the split and the holder.
+std::filesystem::path labels_lock_file(const std::filesystem::path& split_dir);
 
 /// DatasetLabeler(options).run(progress).
 LabelsRunSummary label_dataset(const LabelsDatasetOptions& options, Progress* progress = nullptr);

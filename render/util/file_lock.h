@@ -4,6 +4,7 @@
 // holder exits, killed or not, so a stale lock file never blocks a later run.
 #include <filesystem>
 #include <optional>
+#include <string>
 
 namespace rdpn {
 
@@ -12,7 +13,10 @@ class FileLock {
   /// Takes the lock of `file` (created when missing) or returns nothing when another holder,
   /// in this process or another, has it. Throws rdpn::Error naming the file when it cannot be
   /// created.
+  /// The holder writes "process PID" into the file.
   static std::optional<FileLock> try_lock(const std::filesystem::path& file);
+  /// Who holds the lock of `file`, as its holder wrote it ("another run" when unknown).
+  static std::string holder(const std::filesystem::path& file);
 
   FileLock(FileLock&& other) noexcept;
   FileLock& operator=(FileLock&&) = delete;

@@ -197,6 +197,28 @@ TEST_F(LabelsScenes, ResumesAnInterruptedRun) {
       << "a complete image was written again";
 }
 
+TEST_F(LabelsScenes, OneRunPerSplitAtATime) {
+  const fs::path lock = labels_lock_file(split_);
+  {
+    const DatasetLabeler first(options());
+    EXPECT_TRUE(fs::exists(lock));
+    // A second labeler of the split, in this process or another, is refused before it looks at
+    // (or writes) anything, with the split and the holder named.
+    const std::string message = error_of([&] { DatasetLabeler second(options()); });
+    for (const std::string& part : {split_.string(), "process " + std::to_string(::getpid())}) {
+      EXPECT_NE(message.find(part), std::string::npos) << part << ": " << message;
+    }
+    const Outcome cli = run_cli(labels_command());
+    EXPECT_EQ(cli.exit_code, 2) << cli.output;
+    EXPECT_NE(cli.output.find(".lock-labels"), std::string::npos) << cli.output;
+    EXPECT_FALSE(fs::exists(split_ / "000000" / "labels")) << "the refused run wrote nothing";
+  }
+  // The lock goes with its holder.
+  EXPECT_FALSE(fs::exists(lock));
+  EXPECT_EQ(run_cli(labels_command()).exit_code, 0);
+  EXPECT_FALSE(fs::exists(lock));
+}
+
 TEST_F(LabelsScenes, CompleteScenesAreSkipped) {
   ASSERT_EQ(run_cli(labels_command()).exit_code, 0);
   const fs::path exr = split_ / "000001" / "labels" / "000000.exr";

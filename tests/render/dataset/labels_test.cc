@@ -7,11 +7,13 @@
 #include <OpenEXR/ImfOutputFile.h>
 
 #include <array>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
 #include <fstream>
 #include <map>
+#include <random>
 #include <sstream>
 
 #include "render/dataset/dataset_labels.h"
@@ -26,6 +28,7 @@
 #include "tests/render/error_of.h"
 #include "tests/render/test_meshes.h"
 #include "tests/render/test_paths.h"
+#include "tests/render/test_process.h"
 
 namespace rdpn {
 namespace {
@@ -195,6 +198,32 @@ TEST_F(LabelsScenes, ResumesAnInterruptedRun) {
   EXPECT_TRUE(complete == read_tree(dir_ / "data"));
   EXPECT_EQ(fs::last_write_time(scene0 / "labels" / "000000.exr"), image0_time)
       << "a complete image was written again";
+}
+
+TEST_F(LabelsScenes, KilledAtRandomPointsAndResumedGivesTheSameBytes) {
+  const auto start = std::chrono::steady_clock::now();
+  ASSERT_EQ(run_cli(labels_command()).exit_code, 0);
+  const auto straight = std::chrono::duration_cast<std::chrono::milliseconds>(
+      std::chrono::steady_clock::now() - start);
+  const auto complete = read_tree(dir_ / "data");
+  for (int scene : {0, 1}) strip(scene);
+  // Six runs, each killed at a random point of the first third of an uninterrupted run's time
+  // (fixed seed), each resuming what the one before left; then one to the end.
+  const std::vector<std::string> arguments = {
+      "labels",     "--dataset", (dir_ / "data").string(),   "--split",
+      "train_synt", "--models",  (dir_ / "models").string(), "--threads",
+      "2"};
+  std::mt19937 random(3);
+  // Points within the first third: the first two runs are killed whatever the machine's load.
+  std::uniform_int_distribution<int64_t> point(0, straight.count() / 3);
+  int killed = 0;
+  for (int attempt = 0; attempt < 6; ++attempt) {
+    killed += test::run_render_killed_after(arguments, std::chrono::milliseconds(point(random)));
+  }
+  EXPECT_GE(killed, 2) << "too few runs were killed before they finished";
+  ASSERT_EQ(run_cli(labels_command()).exit_code, 0);
+  EXPECT_TRUE(complete == read_tree(dir_ / "data"));
+  EXPECT_FALSE(fs::exists(labels_lock_file(split_)));
 }
 
 TEST_F(LabelsScenes, OneRunPerSplitAtATime) {

@@ -14,6 +14,7 @@
 #include <cstdlib>
 #include <fstream>
 #include <map>
+#include <random>
 #include <sstream>
 #include <thread>
 
@@ -26,6 +27,7 @@
 #include "render/util/file_lock.h"
 #include "tests/render/test_meshes.h"
 #include "tests/render/test_paths.h"
+#include "tests/render/test_process.h"
 
 namespace rdpn {
 namespace {
@@ -149,6 +151,59 @@ TEST_F(RecipeDataset, KilledRunResumedGivesTheSameBytes) {
   EXPECT_LT(complete, 8) << "the run finished before it could be killed";
   ASSERT_EQ(run(scenes(out, "--threads 2")), 0);  // resume
   ASSERT_EQ(run(scenes(dir_ / "straight", "--threads 2")), 0);
+  expect_same_tree(dir_ / "straight", out);
+}
+
+/// Every file a complete scene folder holds for each frame of its scene_gt.json, missing ones.
+std::vector<std::string> missing_frame_files(const fs::path& scene_dir) {
+  std::vector<std::string> missing;
+  const ScenePaths paths{scene_dir};
+  for (const fs::path& file : {paths.scene_gt(), paths.scene_camera(), paths.scene_gt_info()}) {
+    if (!fs::exists(file)) missing.push_back(file.string());
+  }
+  if (!fs::exists(paths.scene_gt())) return missing;
+  for (const auto& [im_id, gt] : read_scene_gt(paths.scene_gt())) {
+    std::vector<fs::path> files = {paths.rgb(im_id), paths.depth(im_id), paths.labels(im_id)};
+    for (int g = 0; g < static_cast<int>(gt.size()); ++g) {
+      files.push_back(paths.mask(im_id, g));
+      files.push_back(paths.mask_visib(im_id, g));
+    }
+    for (const fs::path& file : files) {
+      if (!fs::exists(file)) missing.push_back(file.string());
+    }
+  }
+  return missing;
+}
+
+TEST_F(RecipeDataset, KilledAtRandomPointsAndResumedGivesTheSameBytes) {
+  write_recipe(
+      std::string(kRecipe).replace(std::string(kRecipe).find("scenes: 4"), 9, "scenes: 8"));
+  const auto start = std::chrono::steady_clock::now();
+  ASSERT_EQ(run(scenes(dir_ / "straight", "--threads 2")), 0);
+  const auto straight = std::chrono::duration_cast<std::chrono::milliseconds>(
+      std::chrono::steady_clock::now() - start);
+  // Six runs into one folder, each killed at a random point of the first third of what an
+  // uninterrupted run takes (a fixed seed: the same points every time), each resuming what the one
+  // before left.
+  const fs::path out = dir_ / "killed";
+  const std::vector<std::string> arguments = {
+      "scenes", "--recipe", (dir_ / "r.yaml").string(), "--out", out.string(), "--threads", "2"};
+  std::mt19937 random(7);
+  // Points within the first third: the first two runs are killed whatever the machine's load.
+  std::uniform_int_distribution<int64_t> point(0, straight.count() / 3);
+  int killed = 0;
+  for (int attempt = 0; attempt < 6; ++attempt) {
+    killed += test::run_render_killed_after(arguments, std::chrono::milliseconds(point(random)));
+    // Whatever a kill left: a scene folder that exists has every file of every frame.
+    for (int s = 0; s < 8; ++s) {
+      const fs::path scene = out / "train_pbr" / zero_padded6(s);
+      if (fs::exists(scene)) {
+        EXPECT_EQ(missing_frame_files(scene), std::vector<std::string>{});
+      }
+    }
+  }
+  EXPECT_GE(killed, 2) << "too few runs were killed before they finished";
+  ASSERT_EQ(run(scenes(out, "--threads 1")), 0);  // the last resume
   expect_same_tree(dir_ / "straight", out);
 }
 

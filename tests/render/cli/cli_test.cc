@@ -1,10 +1,13 @@
 // rdpn-render end to end: bad input gives a clear message naming the file and a non-zero exit,
 // and leaves nothing that looks complete.
 #include <gtest/gtest.h>
+#include <sys/wait.h>
 
 #include <array>
 #include <cstdio>
 #include <fstream>
+#include <string>
+#include <vector>
 
 #include "render/models/object_db.h"
 #include "tests/render/test_meshes.h"
@@ -115,6 +118,48 @@ TEST_F(Cli, UnknownObjectIdIsAClearError) {
   EXPECT_NE(outcome.exit_code, 0);
   EXPECT_NE(outcome.output.find("7"), std::string::npos) << outcome.output;
   EXPECT_FALSE(fs::exists(dir_ / "data" / "train_synt" / "000000"));
+}
+
+/// Every regular file under `root` whose name starts with ".tmp" (a write that was not finished).
+std::vector<std::string> temporaries_under(const fs::path& root) {
+  std::vector<std::string> found;
+  if (!fs::exists(root)) return found;
+  for (const auto& entry : fs::recursive_directory_iterator(root)) {
+    if (entry.path().filename().string().rfind(".tmp", 0) == 0) found.push_back(entry.path());
+  }
+  return found;
+}
+
+TEST_F(Cli, AFullDiskIsAClearErrorAndLeavesNothingThatLooksComplete) {
+  // A file size limit (SIGXFSZ ignored: writes fail with EFBIG, as on a full disk) that the models
+  // fit in and a frame's files do not: 64 KiB.
+  const fs::path out = dir_ / "data";
+  const std::string command = "bash -c \"trap '' XFSZ; ulimit -f 64; exec " +
+                              test::render_binary().string() + " scenes --models " +
+                              (dir_ / "models").string() + " --out " + out.string() +
+                              " --scenes 2 --views 2\" 2>&1";
+  std::string output;
+  FILE* pipe = ::popen(command.c_str(), "r");
+  std::array<char, 4096> buffer;
+  size_t n = 0;
+  while ((n = std::fread(buffer.data(), 1, buffer.size(), pipe)) > 0)
+    output.append(buffer.data(), n);
+  const int status = ::pclose(pipe);
+  ASSERT_TRUE(WIFEXITED(status));
+  EXPECT_EQ(WEXITSTATUS(status), 2) << output;
+  // The message names the file that could not be written, under the output folder, and why.
+  EXPECT_NE(output.find(out.string()), std::string::npos) << output;
+  EXPECT_NE(output.find("File too large"), std::string::npos) << output;
+  EXPECT_TRUE(fs::exists(out / "models" / "models_info.json")) << "the models fit the limit";
+  // Nothing half-written is left, and no scene folder was made complete.
+  EXPECT_EQ(temporaries_under(out), std::vector<std::string>{});
+  EXPECT_FALSE(fs::exists(out / "train_synt" / "000000"));
+  EXPECT_FALSE(fs::exists(out / "train_synt" / "000001"));
+  // With room again, the same command completes the split.
+  const Outcome again = run("scenes --models " + (dir_ / "models").string() + " --out " +
+                            out.string() + " --scenes 2 --views 2");
+  EXPECT_EQ(again.exit_code, 0) << again.output;
+  EXPECT_TRUE(fs::exists(out / "train_synt" / "000001" / "scene_gt_info.json"));
 }
 
 TEST_F(Cli, AModelWithoutSurfaceIsAClearError) {

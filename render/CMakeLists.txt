@@ -12,8 +12,10 @@ endif()
 
 # util: errors, randomness and seeds, progress, atomic files, JSON and YAML reading.
 rdpn_layer(render/util rdpn_render_util
-  SOURCES util/atomic_file.cc util/error.cc util/file_lock.cc util/json_io.cc util/yaml_reader.cc
-  LINK Eigen3::Eigen nlohmann_json::nlohmann_json yaml-cpp)
+  SOURCES util/atomic_file.cc util/error.cc util/file_lock.cc util/json_io.cc util/parallel_jobs.cc
+          util/yaml_reader.cc
+  LINK Eigen3::Eigen nlohmann_json::nlohmann_json yaml-cpp
+  PRIVATE_LINK TBB::tbb)
 
 # io/codec: byte-level encoders and decoders (deflate of runs, grayscale PNG).
 rdpn_layer(render/io/codec rdpn_render_codec

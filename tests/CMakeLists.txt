@@ -30,6 +30,7 @@ add_executable(rdpn_render_tests
   render/test_scenes.cc
   render/util/atomic_file_test.cc
   render/util/json_io_test.cc
+  render/util/parallel_jobs_test.cc
   render/util/yaml_reader_test.cc
   render/verify/verify_test.cc
 )

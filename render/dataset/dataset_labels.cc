@@ -17,6 +17,7 @@
 #include "render/util/atomic_file.h"
 #include "render/util/error.h"
 #include "render/util/object_pool.h"
+#include "render/util/parallel_jobs.h"
 #include "render/util/progress.h"
 
 namespace rdpn {
@@ -350,7 +351,9 @@ LabelsRunSummary DatasetLabeler::run(Progress* progress) {
   // for every image costs about as much as rendering it. Images take a set each (TBB may run
   // another image on a thread that waits inside one), so nothing is shared.
   ObjectPool<ImageBuffers> buffers;
-  tbb::parallel_for(size_t{0}, jobs.size(), [&](size_t j) {
+  // Without TBB's cancellation (parallel_jobs.h): a failed image must not cut short the images
+  // being written beside it (their label files, written last, would mark them complete).
+  run_parallel_jobs(jobs.size(), [&](size_t j) {
     const Job& job = jobs[j];
     Scene& scene = *job.scene;
     const int im_id = scene.im_ids[job.slot];

@@ -13,6 +13,7 @@
 #include "render/util/atomic_file.h"
 #include "render/util/error.h"
 #include "render/util/file_lock.h"
+#include "render/util/parallel_jobs.h"
 #include "render/util/progress.h"
 #include "render/util/random.h"
 #include "render/util/seeds.h"
@@ -505,24 +506,22 @@ DatasetRunSummary render_recipe_dataset(const Recipe& recipe, const RecipeRunOpt
   // A scene is rendered under its lock: another run on the same folder (an overlapping shard, a
   // second command by mistake) skips the scenes this one holds, and the other way round.
   std::atomic<int> rendered{0}, busy{0}, done_meanwhile{0};
-  tbb::parallel_for(
-      size_t{0}, pending.size(),
-      [&](size_t i) {
-        const int scene_id = pending[i];
-        const std::optional<FileLock> lock =
-            FileLock::try_lock(scene_lock_file(split_dir, scene_id));
-        if (!lock) {
-          ++busy;
-        } else if (scene_is_complete(split_dir, scene_id)) {
-          ++done_meanwhile;  // the run that held the lock finished it
-        } else {
-          renderer.render_scene(split_dir, scene_id, progress);
-          ++rendered;
-          return;
-        }
-        if (progress) progress->advance(recipe.views);
-      },
-      tbb::simple_partitioner());
+  // Without TBB's cancellation (parallel_jobs.h): a failed scene must not cut short the scenes
+  // being rendered beside it.
+  run_parallel_jobs(pending.size(), [&](size_t i) {
+    const int scene_id = pending[i];
+    const std::optional<FileLock> lock = FileLock::try_lock(scene_lock_file(split_dir, scene_id));
+    if (!lock) {
+      ++busy;
+    } else if (scene_is_complete(split_dir, scene_id)) {
+      ++done_meanwhile;  // the run that held the lock finished it
+    } else {
+      renderer.render_scene(split_dir, scene_id, progress);
+      ++rendered;
+      return;
+    }
+    if (progress) progress->advance(recipe.views);
+  });
   summary.scenes_rendered = rendered;
   summary.scenes_skipped += done_meanwhile;
   summary.scenes_busy = busy;

@@ -151,10 +151,24 @@ TEST_F(Cli, AFullDiskIsAClearErrorAndLeavesNothingThatLooksComplete) {
   EXPECT_NE(output.find(out.string()), std::string::npos) << output;
   EXPECT_NE(output.find("File too large"), std::string::npos) << output;
   EXPECT_TRUE(fs::exists(out / "models" / "models_info.json")) << "the models fit the limit";
-  // Nothing half-written is left, and no scene folder was made complete.
+  // Nothing half-written is left: the scene that failed has no folder, and a scene folder that
+  // exists (another scene may have fit the limit) holds every file of every frame.
   EXPECT_EQ(temporaries_under(out), std::vector<std::string>{});
-  EXPECT_FALSE(fs::exists(out / "train_synt" / "000000"));
-  EXPECT_FALSE(fs::exists(out / "train_synt" / "000001"));
+  const size_t failed_at = output.find("/.tmp-");
+  ASSERT_NE(failed_at, std::string::npos)
+      << "the failing file is in a scene's temporary folder: " << output;
+  const std::string failed_scene = output.substr(failed_at + 6, 6);
+  EXPECT_FALSE(fs::exists(out / "train_synt" / failed_scene)) << failed_scene;
+  for (const char* scene : {"000000", "000001"}) {
+    const fs::path dir = out / "train_synt" / scene;
+    if (!fs::exists(dir)) continue;
+    EXPECT_TRUE(fs::exists(dir / "scene_gt_info.json")) << scene;
+    for (const char* sub : {"rgb", "depth", "labels"}) {
+      int files = 0;
+      for (const auto& entry : fs::directory_iterator(dir / sub)) files += entry.is_regular_file();
+      EXPECT_EQ(files, 2) << scene << "/" << sub << ": one per view";
+    }
+  }
   // With room again, the same command completes the split.
   const Outcome again = run("scenes --models " + (dir_ / "models").string() + " --out " +
                             out.string() + " --scenes 2 --views 2");

@@ -11,7 +11,7 @@ PACKAGES=(
   libembree-dev libassimp-dev libopencv-dev libopenexr-dev libeigen3-dev
   nlohmann-json3-dev libtbb-dev libyaml-cpp-dev libcli11-dev libbullet-dev libnanoflann-dev
   libgtest-dev libgmock-dev zlib1g-dev libdeflate-dev
-  libtorch-dev libopenblas0-pthread
+  libtorch-dev libopenblas0-pthread libgloo-dev
   # The BOP toolkit as the oracle of tests/oracle (Debian's python3, its renderer on Mesa's EGL).
   python3-numpy python3-scipy python3-imageio python3-png python3-pil python3-opencv
   python3-vispy python3-opengl libegl1 libegl-mesa0 libgl1-mesa-dri

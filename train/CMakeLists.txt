@@ -41,7 +41,7 @@ rdpn_layer(train/model rdpn_train_model
 rdpn_layer(train/training rdpn_train_training
   SOURCES training/checkpoint.cc training/config.cc training/dataset.cc training/head_maps.cc
           training/loader.cc training/loss_plot.cc training/losses.cc training/optimizer.cc
-          training/tensor_checksum.cc training/trainer.cc
+          training/distributed.cc training/tensor_checksum.cc training/trainer.cc
   DEPENDS train/model render/appearance
   LINK yaml-cpp
   PRIVATE_LINK Threads::Threads TBB::tbb)
@@ -64,8 +64,8 @@ add_library(rdpn_train INTERFACE)
 target_link_libraries(rdpn_train INTERFACE rdpn_train_eval)
 
 # cli and bench: the rdpn-train binary and the benchmarks (scripts/bench_*.sh; never CTest).
-rdpn_layer(train/cli rdpn_train_cli CHECK cli/main.cc DEPENDS train/eval)
-add_executable(rdpn-train cli/main.cc)
+rdpn_layer(train/cli rdpn_train_cli CHECK cli/main.cc cli/local_workers.cc DEPENDS train/eval)
+add_executable(rdpn-train cli/main.cc cli/local_workers.cc)
 target_compile_options(rdpn-train PRIVATE ${RDPN_WARNINGS})
 target_link_libraries(rdpn-train PRIVATE rdpn_train_cli CLI11::CLI11)
 target_precompile_headers(rdpn-train REUSE_FROM rdpn_train_data)

@@ -63,6 +63,12 @@ inline uint64_t head_phase_stream(uint64_t train_seed) {
   return train_seed + 0x4EAD;
 }
 
+/// The training seed of data-parallel rank `rank` for what each rank draws alone (the head-phase
+/// map corruption); rank 0 keeps the seed, so that one process draws what it always drew.
+inline uint64_t rank_seed(uint64_t train_seed, int rank) {
+  return rank == 0 ? train_seed : mix64(train_seed ^ mix64(0x2A4C0000ull + rank));
+}
+
 /// The corruption of the head-phase maps of update `step` (training/head_maps.h).
 inline uint64_t head_map_corruption(uint64_t train_seed, int64_t step) {
   return train_seed * 0x9E3779B97F4A7C15ull + static_cast<uint64_t>(step);

@@ -24,6 +24,7 @@ add_executable(rdpn_train_tests
   eval/eval_test.cc
   model/net_test.cc
   training/checkpoint_test.cc
+  training/distributed_test.cc
   training/head_phase_test.cc
   training/losses_test.cc
   training/optimizer_test.cc

@@ -1,6 +1,7 @@
 // rdpn-train: the RDPN trainer's command line.
 //   rdpn-train fit --config FILE [--set section.key=value ...] [--resume] [--stop-after N]
-//                  [--device cpu|cuda] [--out DIR]
+//                  [--device cpu|cuda] [--out DIR] [--nproc N]
+//     data-parallel: --nproc N local workers, or torchrun's RANK, WORLD_SIZE, MASTER_ADDR, ...
 //   rdpn-train eval --checkpoint CKPT | --baseline SPLIT... --dataset DIR --split NAME
 //                   [--detections FILE [--all-detections]] [--models DIR]
 //                   [--metrics-models DIR] [--pose head|fit] [--icp] [--out DIR] ...
@@ -17,6 +18,7 @@
 #include <vector>
 
 #include "render/util/error.h"
+#include "train/cli/local_workers.h"
 #include "train/estimate/baseline_estimator.h"
 #include "train/estimate/network_estimator.h"
 #include "train/eval/eval_report.h"
@@ -40,10 +42,21 @@ int run_fit(const std::string& config_file, std::vector<std::string> sets, bool 
   rdpn::train::FitOptions options;
   options.resume = resume;
   options.stop_after = stop_after;
+  options.world = rdpn::train::world_from_environment();
   const auto result = rdpn::train::fit(config, options);
-  std::printf("trained steps %lld..%lld: %.2f samples/s, %.1f %% of the time waiting for data\n",
-              static_cast<long long>(result.first_step), static_cast<long long>(result.last_step),
-              result.samples_per_second, 100.0 * result.data_wait_share);
+  if (!options.world.is_root()) return rdpn::kExitOk;  // rank 0 reports
+  if (options.world.distributed()) {
+    std::printf(
+        "data-parallel: %.1f %% of the time in the collectives (gradient all-reduce, "
+        "buffers, losses)\n",
+        100.0 * result.collective_share);
+  }
+  std::printf(
+      "trained steps %lld..%lld: %.2f samples/s (%d process%s), %.1f %% of the time "
+      "waiting for data\n",
+      static_cast<long long>(result.first_step), static_cast<long long>(result.last_step),
+      result.samples_per_second, options.world.world_size,
+      options.world.world_size == 1 ? "" : "es", 100.0 * result.data_wait_share);
   if (!result.total_losses.empty())
     std::printf("total loss: first %.5f, last %.5f\n", result.total_losses.front(),
                 result.total_losses.back());
@@ -180,6 +193,11 @@ int main(int argc, char** argv) {
   fit->add_option("--stop-after", stop_after, "stop after N steps of this run (with a checkpoint)");
   fit->add_option("--device", device, "cpu or cuda (same as --set train.device=...)");
   fit->add_option("--out", out, "run folder (same as --set train.out=...)");
+  int nproc = 1;
+  fit->add_option("--nproc", nproc,
+                  "data-parallel workers on this machine (torchrun's environment for each; the "
+                  "batch is split over them; set train.threads per worker)")
+      ->check(CLI::Range(1, 256));
 
   EvalArgs eval_args;
   CLI::App* eval =
@@ -245,6 +263,20 @@ int main(int argc, char** argv) {
     return app.exit(error) == 0 ? rdpn::kExitOk : rdpn::kExitBadInput;  // --help is no error
   }
   try {
+    if (fit->parsed() && nproc > 1) {
+      // The same command without --nproc, once per worker.
+      std::vector<std::string> arguments;
+      for (int i = 1; i < argc; ++i) {
+        const std::string a = argv[i];
+        if (a == "--nproc") {
+          ++i;
+          continue;
+        }
+        if (a.rfind("--nproc=", 0) == 0) continue;
+        arguments.push_back(a);
+      }
+      return rdpn::train::run_local_workers(nproc, arguments);
+    }
     if (fit->parsed()) return run_fit(config_file, sets, resume, stop_after, device, out);
     if (eval->parsed()) {
       if (eval_args.checkpoint.empty() && eval_args.baseline_splits.empty())

@@ -1,6 +1,7 @@
 #include "train/training/checkpoint.h"
 
 #include <sstream>
+#include <stdexcept>
 
 #include "render/util/atomic_file.h"
 #include "render/util/error.h"
@@ -23,6 +24,7 @@ void save_checkpoint(const fs::path& file, RdpnNet& net, const Optimizer& optimi
   std::string ids;
   for (const int id : info.obj_ids) ids += (ids.empty() ? "" : " ") + std::to_string(id);
   archive.write("obj_ids", c10::IValue(ids));
+  archive.write("world_size", c10::IValue(static_cast<int64_t>(info.world_size)));
   archive.write("model_checksum", c10::IValue(std::to_string(module_checksum(*net))));
   archive.write("optimizer_checksum", c10::IValue(std::to_string(optimizer.checksum())));
   // Serialised in memory first: LibTorch's file writer aborts the process when the disk fills;
@@ -51,6 +53,10 @@ torch::serialize::InputArchive open(const fs::path& file) {
     archive.load_from(file.string());
   } catch (const c10::Error& e) {
     throw_input_error(file.string(), "", "a LibTorch checkpoint", e.what_without_backtrace());
+  } catch (const std::exception& e) {
+    // LibTorch's TorchScript importer reports a damaged code/ entry with torch::jit::ErrorReport,
+    // which is no c10::Error.
+    throw_input_error(file.string(), "", "a LibTorch checkpoint", e.what());
   }
   return archive;
 }
@@ -71,9 +77,18 @@ CheckpointInfo read_info(torch::serialize::InputArchive& archive, const fs::path
       std::istringstream ids(value.toStringRef());
       for (int id = 0; ids >> id;) info.obj_ids.push_back(id);
     }
+    if (archive.try_read("world_size", value)) info.world_size = static_cast<int>(value.toInt());
   } catch (const c10::Error& e) {
     throw_input_error(file.string(), "metadata", "step, config and hashes",
                       e.what_without_backtrace());
+  } catch (const std::runtime_error& e) {  // torch::jit::ObjectAttributeError: an entry missing
+    throw_input_error(file.string(), "metadata", "step, config and hashes", e.what());
+  } catch (const std::invalid_argument& e) {  // std::stoull of a hash that is no number
+    throw_input_error(file.string(), "metadata", "step, config and hashes (decimal numbers)",
+                      e.what());
+  } catch (const std::out_of_range& e) {  // or one over 64 bits
+    throw_input_error(file.string(), "metadata", "step, config and hashes (decimal numbers)",
+                      e.what());
   }
   return info;
 }
@@ -104,9 +119,13 @@ CheckpointInfo load_checkpoint(const fs::path& file, RdpnNet& net, Optimizer* op
     archive.read("model", model);
     net->load(model);
     if (optimizer) optimizer->load(archive);
+  } catch (const Error&) {
+    throw;
   } catch (const c10::Error& e) {
     throw_input_error(file.string(), "model", "tensors that fit this network",
                       e.what_without_backtrace());
+  } catch (const std::runtime_error& e) {  // torch::jit::ObjectAttributeError: an entry missing
+    throw_input_error(file.string(), "model", "tensors that fit this network", e.what());
   }
   // Checkpoints written before the checksums have none: nothing to compare.
   c10::IValue saved;

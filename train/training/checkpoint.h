@@ -20,6 +20,7 @@ struct CheckpointInfo {
   std::string config_yaml;
   uint64_t anchors_hash = 0, models_hash = 0;
   std::vector<int> obj_ids;  // the object table's rows, in order (empty in older checkpoints)
+  int world_size = 1;        // processes of the data-parallel run that wrote it (distributed.h)
 };
 
 void save_checkpoint(const std::filesystem::path& file, RdpnNet& net, const Optimizer& optimizer,

@@ -219,6 +219,7 @@ void read_head(Section s, HeadPhaseConfig& h) {
 void read_run(Section s, RunConfig& r, int64_t head_steps) {
   s.get("steps", r.steps, 0, kInt64Max);
   s.get("batch_size", r.batch_size, 1, 4096);
+  s.get("micro_batches", r.micro_batches, 1, 4096);
   s.get("seed", r.seed);
   s.get("threads", r.threads, 1, 4096);
   s.get("interop_threads", r.interop_threads, 1, 4096);
@@ -371,6 +372,7 @@ std::string config_to_yaml(const TrainConfig& c) {
   e << YAML::Key << "train" << YAML::Value << YAML::BeginMap;
   e << YAML::Key << "steps" << YAML::Value << r.steps;
   e << YAML::Key << "batch_size" << YAML::Value << r.batch_size;
+  e << YAML::Key << "micro_batches" << YAML::Value << r.micro_batches;
   e << YAML::Key << "seed" << YAML::Value << r.seed;
   e << YAML::Key << "threads" << YAML::Value << r.threads;
   e << YAML::Key << "interop_threads" << YAML::Value << r.interop_threads;

@@ -32,6 +32,11 @@ struct DataConfig {
 struct RunConfig {
   int64_t steps = 1000;
   int batch_size = 8;
+  // Gradient accumulation: each process's share of a batch goes through the network in this
+  // many micro-batches (forward and backward each; BatchNorm normalises each with its own
+  // statistics), their gradients averaged before the update. The same updates as this many
+  // data-parallel processes (training/distributed.h).
+  int micro_batches = 1;
   uint64_t seed = 1;
   int threads = 2;          // torch::set_num_threads
   int interop_threads = 1;  // at::set_num_interop_threads

@@ -108,7 +108,7 @@ size_t Loader::position(int64_t sample) const {
 Batch Loader::make(int64_t index) const {
   std::vector<Sample> samples;
   for (int i = 0; i < options_.batch_size; ++i) {
-    const int64_t g = index * options_.batch_size + i;
+    const int64_t g = (index * options_.shards + options_.shard) * options_.batch_size + i;
     Rng rng = seeds::training_sample(options_.seed, g);
     if (options_.random_rotations)
       samples.push_back(dataset_.random_pose_sample(position(g), sample_options_, rng));

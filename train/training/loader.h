@@ -31,12 +31,17 @@ struct Batch {
 };
 
 struct LoaderOptions {
-  int batch_size = 8;
-  int threads = 2;   // 0: batches are made by the caller of next()
-  int prefetch = 4;  // batches made ahead of the one asked for
+  int batch_size = 8;  // samples of one batch of this loader (of its shard)
+  int threads = 2;     // 0: batches are made by the caller of next()
+  int prefetch = 4;    // batches made ahead of the one asked for
   uint64_t seed = 1;
   bool train = true;  // Dynamic Zoom-In and augmentation; false: boxes as given, no jitter
   bool random_rotations = false;  // Dataset::random_pose_sample (the head phase's exact maps)
+  // Data-parallel shards (distributed.h): the stream's batch b holds batch_size * shards samples,
+  // and this loader's batch b is its part `shard`, positions shard * batch_size .. + batch_size.
+  // One shard (the default) is the whole batch.
+  int shard = 0;
+  int shards = 1;
 };
 
 /// Stacks one tensor member of the samples: [B, ...].

@@ -20,6 +20,14 @@ std::vector<std::pair<std::string, double>> LossTerms::values() const {
   return out;
 }
 
+std::vector<torch::Tensor*> LossTerms::tensors() {
+  std::vector<torch::Tensor*> out;
+  for (torch::Tensor* t : {&mask, &region, &coord, &rot, &centroid, &z, &total}) {
+    if (t->defined()) out.push_back(t);
+  }
+  return out;
+}
+
 torch::Tensor mask_l1_loss(const torch::Tensor& mask_logit, const torch::Tensor& mask) {
   return (torch::sigmoid(mask_logit) - mask).abs().mean();
 }

@@ -39,6 +39,8 @@ struct LossTerms {
   torch::Tensor mask, region, coord, rot, centroid, z, total;
   /// (name, value) of every defined term, total last: the columns of the training log.
   std::vector<std::pair<std::string, double>> values() const;
+  /// The defined terms, in the order of values().
+  std::vector<torch::Tensor*> tensors();
 };
 
 LossTerms rdpn_losses(const NetOutput& out, const LossTargets& targets, const ObjectTable& objects,

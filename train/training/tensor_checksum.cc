@@ -38,4 +38,10 @@ uint64_t module_checksum(const torch::nn::Module& module) {
   return hash;
 }
 
+uint64_t parameter_checksum(const torch::nn::Module& module) {
+  uint64_t hash = 0xCBF29CE484222325ull;
+  for (const auto& item : module.named_parameters()) fold_tensor(hash, item.key(), item.value());
+  return hash;
+}
+
 }  // namespace rdpn::train

@@ -14,5 +14,7 @@ void fold_tensor(uint64_t& hash, const std::string& name, const torch::Tensor& t
 
 /// The checksum of a module's named parameters and buffers, in their order.
 uint64_t module_checksum(const torch::nn::Module& module);
+/// The same over its named parameters alone.
+uint64_t parameter_checksum(const torch::nn::Module& module);
 
 }  // namespace rdpn::train

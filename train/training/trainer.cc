@@ -21,6 +21,7 @@
 #include "train/training/loader.h"
 #include "train/training/loss_plot.h"
 #include "train/training/optimizer.h"
+#include "train/training/tensor_checksum.h"
 
 namespace rdpn::train {
 namespace fs = std::filesystem;
@@ -117,6 +118,32 @@ void check_resumable(const TrainConfig& current, const CheckpointInfo& info,
                       "the anchors and models of this data set", "others");
 }
 
+// --resume continues exactly only with the world size that wrote the checkpoint.
+void check_world_size(const CheckpointInfo& info, const WorldOptions& world, const fs::path& file) {
+  if (info.world_size == world.world_size) return;
+  throw_input_error(file.string(), "world_size",
+                    std::to_string(info.world_size) +
+                        " processes, as the run that wrote it (a resumed run continues exactly "
+                        "only with the same world size)",
+                    std::to_string(world.world_size) + " (WORLD_SIZE / --nproc)");
+}
+
+// Each rank takes an equal share of every global batch, in train.micro_batches equal parts.
+void check_batches_divide(const TrainConfig& config, const WorldOptions& world) {
+  const int parts = world.world_size * config.run.micro_batches;
+  const auto check = [&](const char* key, int batch) {
+    if (batch % parts == 0) return;
+    throw_input_error(
+        "the configuration", key,
+        "a multiple of world size x train.micro_batches = " + std::to_string(world.world_size) +
+            " x " + std::to_string(config.run.micro_batches) +
+            " (the global batch is split over the ranks and micro-batches)",
+        std::to_string(batch));
+  };
+  check("train.batch_size", config.run.batch_size);
+  if (config.head.steps > 0) check("head.batch_size", config.head.batch_size);
+}
+
 }  // namespace
 
 namespace {
@@ -207,9 +234,11 @@ struct Interval {
 // start() or resume() first, then run_phase() for each phase in order.
 class TrainingRun {
  public:
-  TrainingRun(const TrainConfig& config, const FitOptions& options)
+  TrainingRun(const TrainConfig& config, const FitOptions& options, DataParallel& parallel)
       : config_(config),
         options_(options),
+        parallel_(parallel),
+        world_(parallel.world()),
         device_(training_device(config.run)),
         dir_(config.run.out),
         checkpoint_file_(dir_ / "checkpoint.pt"),
@@ -221,15 +250,21 @@ class TrainingRun {
     net_ = RdpnNet(config.model);
     net_->to(device_);
     net_->train();
+    std::vector<torch::Tensor> state = net_->parameters();
+    for (const torch::Tensor& b : net_->buffers()) state.push_back(b);
+    parallel_.broadcast_from_root(state, "taking rank 0's initial parameters");
     const ObjectTable& objects = dataset_.objects();
     neighbours_ = neighbour_anchors(objects);
     info_.config_yaml = config_to_yaml(config);
     info_.anchors_hash = objects.anchors_hash;
     info_.models_hash = objects.models_hash;
+    info_.world_size = world_.world_size;
     for (const auto& entry : objects.entries) info_.obj_ids.push_back(entry.obj_id);
   }
 
   const std::vector<Phase>& phases() const { return phases_; }
+  /// Seconds spent in the data-parallel collectives so far (0 for one process).
+  double collective_seconds() const { return collective_seconds_; }
   int64_t step() const { return step_; }
   const fs::path& checkpoint_file() const { return checkpoint_file_; }
 
@@ -239,7 +274,7 @@ class TrainingRun {
       throw_input_error(checkpoint_file_.string(), "", "no checkpoint (use --resume to continue)",
                         "an existing checkpoint");
     }
-    write_file_atomic(dir_ / "config.yaml", info_.config_yaml);
+    if (world_.is_root()) write_file_atomic(dir_ / "config.yaml", info_.config_yaml);
   }
 
   /// Continues from the checkpoint: the same configuration (check_resumable), its step, network,
@@ -247,13 +282,14 @@ class TrainingRun {
   void resume() {
     const CheckpointInfo stored = read_checkpoint_info(checkpoint_file_);
     check_resumable(config_, stored, dataset_.objects(), checkpoint_file_);
+    check_world_size(stored, world_, checkpoint_file_);
     step_ = stored.step;
     const Phase& saved = *std::find_if(phases_.begin(), phases_.end(),
                                        [&](const Phase& p) { return step_ <= p.last; });
     optimizer_ = make_optimizer(saved);
     load_checkpoint(checkpoint_file_, net_, optimizer_.get());
     log_ = read_log(dir_ / "log.csv", step_);
-    write_file_atomic(dir_ / "config.yaml", info_.config_yaml);
+    if (world_.is_root()) write_file_atomic(dir_ / "config.yaml", info_.config_yaml);
   }
 
   /// The updates of `phase` up to global step `last` (this run's end), with log lines and
@@ -262,43 +298,107 @@ class TrainingRun {
                  double& waited) {
     if (step_ >= phase.last || step_ >= last) return;
     if (step_ == phase.first || !optimizer_) optimizer_ = make_optimizer(phase);
-    Loader loader(dataset_, phase_samples(phase), config_.model.residual, loader_options(phase),
-                  step_ - phase.first);
+    // One loader per micro-batch: shard rank * K + m of W * K (loader.h).
+    const int micro = config_.run.micro_batches;
+    std::vector<std::unique_ptr<Loader>> loaders;
+    for (int m = 0; m < micro; ++m) {
+      loaders.push_back(std::make_unique<Loader>(dataset_, phase_samples(phase),
+                                                 config_.model.residual, loader_options(phase, m),
+                                                 step_ - phase.first));
+    }
     Interval interval;
     const int64_t phase_last = std::min(phase.last, last);
     std::optional<Progress> bar;
-    if (options_.progress) bar.emplace(phase.name, phase.last, "steps", step_);
+    if (options_.progress && world_.is_root()) bar.emplace(phase.name, phase.last, "steps", step_);
     while (step_ < phase_last) {
-      const double wait_before = loader.wait_seconds();
-      const Batch batch = loader.next().to(device_);
-      interval.wait_seconds += loader.wait_seconds() - wait_before;
       const double lr =
           learning_rate(phase.lr, phase.schedule, step_ - phase.first, phase.last - phase.first);
       optimizer_->zero_grad();
-      const LossTerms terms = losses(phase, batch);
+      const auto collectives_start = Clock::now();
+      if (world_.distributed()) {  // rank 0's BatchNorm running statistics (DDP's buffers)
+        parallel_.broadcast_from_root(net_->buffers(), "taking rank 0's buffers");
+      }
+      collective_seconds_ +=
+          std::chrono::duration<double>(Clock::now() - collectives_start).count();
+      LossTerms terms;
+      for (int m = 0; m < micro; ++m) {
+        Loader& loader = *loaders[static_cast<size_t>(m)];
+        const double wait_before = loader.wait_seconds();
+        const Batch batch = loader.next().to(device_);
+        interval.wait_seconds += loader.wait_seconds() - wait_before;
+        LossTerms part = losses(phase, batch);
+        if (micro == 1) {
+          part.total.backward();
+          terms = part;
+          break;
+        }
+        (part.total / micro).backward();  // the mean of the micro-batches' gradients
+        add_detached(part, micro, terms);
+      }
+      const auto reduce_start = Clock::now();
+      parallel_.average_gradients(optimizer_parameters_);
+      average_over_ranks(terms);
+      collective_seconds_ += std::chrono::duration<double>(Clock::now() - reduce_start).count();
       const double total = terms.total.item<double>();
       if (!std::isfinite(total)) stop_on_non_finite(terms, bar);
-      terms.total.backward();
       optimizer_->step(lr);
       ++step_;
       ++interval.steps;
       if (bar) bar->advance();
-      samples += phase.batch_size;
+      samples += phase.batch_size;  // the global batch
       result.total_losses.push_back(total);
       if (step_ % config_.run.log_every == 0 || step_ == phase_last) {
         log_line(phase, lr, terms, total, interval, bar);
+        check_ranks_agree();
       }
       // A checkpoint at every interval, at the end of this run and at the end of the head phase.
       if (step_ % config_.run.checkpoint_every == 0 || step_ == last || step_ == phase.last) save();
     }
-    waited += loader.wait_seconds();
+    for (const auto& loader : loaders) waited += loader->wait_seconds();
   }
 
  private:
   std::unique_ptr<Optimizer> make_optimizer(const Phase& phase) {
     OptimizerOptions o = config_.optim;
     o.lr = phase.lr;
-    return std::make_unique<Optimizer>(phase_parameters(net_, phase, config_.head.freeze), o);
+    optimizer_parameters_ = phase_parameters(net_, phase, config_.head.freeze);
+    return std::make_unique<Optimizer>(optimizer_parameters_, o);
+  }
+
+  // Data-parallel ranks must hold bitwise the same parameters after every update (the same
+  // averaged gradients, the same optimiser): checked at every log line (BatchNorm's running
+  // statistics are each rank's until the next step takes rank 0's).
+  void check_ranks_agree() {
+    if (!world_.distributed()) return;
+    if (parallel_.same_on_every_rank(parameter_checksum(*net_), "comparing the parameters")) return;
+    throw Error("rank " + std::to_string(world_.rank) +
+                ": the parameters of the ranks differ "
+                "after step " +
+                std::to_string(step_) + " (data-parallel training diverged)");
+  }
+
+  // Adds part / parts (detached) to `sum`, term by term.
+  static void add_detached(LossTerms& part, int parts, LossTerms& sum) {
+    std::vector<torch::Tensor*> from = part.tensors(), to = sum.tensors();
+    if (to.empty()) {
+      sum = part;
+      for (torch::Tensor* t : sum.tensors()) *t = t->detach() / parts;
+      return;
+    }
+    for (size_t i = 0; i < from.size() && i < to.size(); ++i)
+      *to[i] = *to[i] + from[i]->detach() / parts;
+  }
+
+  // The loss terms (detached values) become their means over the ranks, so that every rank logs,
+  // and stops on a non-finite loss, alike. One process: as they are.
+  void average_over_ranks(LossTerms& terms) {
+    if (!world_.distributed()) return;
+    std::vector<torch::Tensor> values;
+    for (torch::Tensor* t : terms.tensors()) {
+      *t = t->detach().to(torch::kCPU, torch::kDouble).reshape({1});
+      values.push_back(*t);
+    }
+    parallel_.average(values, "averaging the losses");
   }
 
   // The head phase reads no colour, and makes its own corruption (head_maps.h): no augmentation.
@@ -308,9 +408,13 @@ class TrainingRun {
     return samples;
   }
 
-  LoaderOptions loader_options(const Phase& phase) const {
+  // The loader of micro-batch `micro` of this rank: shard rank * K + micro of W * K.
+  LoaderOptions loader_options(const Phase& phase, int micro) const {
+    const int parts = config_.run.micro_batches;
     LoaderOptions o;
-    o.batch_size = phase.batch_size;
+    o.batch_size = phase.batch_size / (world_.world_size * parts);
+    o.shard = world_.rank * parts + micro;
+    o.shards = world_.world_size * parts;
     o.threads = config_.run.loader_threads;
     o.prefetch = config_.run.prefetch;
     o.seed = phase.head ? seeds::head_phase_stream(config_.run.seed) : config_.run.seed;
@@ -336,7 +440,7 @@ class TrainingRun {
   LossTerms exact_map_losses(const Batch& batch) {
     const HeadMaps maps =
         make_head_maps(batch.targets, batch.input, neighbours_, config_.model.residual,
-                       config_.head.maps, config_.run.seed, step_);
+                       config_.head.maps, seeds::rank_seed(config_.run.seed, world_.rank), step_);
     NetOutput out;
     net_->predict_pose(maps.maps, maps.input, &out);
     return pose_losses(out, batch.targets, dataset_.objects(), config_.loss);
@@ -346,7 +450,7 @@ class TrainingRun {
     std::ostringstream what;
     for (const auto& [name, value] : terms.values()) what << name << " " << value << " ";
     if (bar) bar->finish();
-    write_log_and_plot(dir_, log_);
+    if (world_.is_root()) write_log_and_plot(dir_, log_);
     throw Error(input_error(dir_.string(), "step " + std::to_string(step_ + 1), "a finite loss",
                             what.str()) +
                 "; the run stopped, the last good checkpoint is " +
@@ -376,6 +480,7 @@ class TrainingRun {
   }
 
   void save() {
+    if (!world_.is_root()) return;
     info_.step = step_;
     save_checkpoint(checkpoint_file_, net_, *optimizer_, info_);
     write_log_and_plot(dir_, log_);
@@ -383,6 +488,8 @@ class TrainingRun {
 
   const TrainConfig& config_;
   const FitOptions& options_;
+  DataParallel& parallel_;
+  const WorldOptions world_;
   const torch::Device device_;
   const fs::path dir_;
   const fs::path checkpoint_file_;
@@ -392,6 +499,8 @@ class TrainingRun {
   torch::Tensor neighbours_;
   CheckpointInfo info_;
   std::unique_ptr<Optimizer> optimizer_;
+  std::vector<torch::Tensor> optimizer_parameters_;  // what optimizer_ updates
+  double collective_seconds_ = 0;
   int64_t step_ = 0;  // updates done, both phases
   std::vector<LogRow> log_;
 };
@@ -400,9 +509,11 @@ class TrainingRun {
 
 FitResult fit(const TrainConfig& config, const FitOptions& options) {
   set_torch_threads(config.run.threads, config.run.interop_threads);
+  check_batches_divide(config, options.world);
   ensure_writable_directory(config.run.out);
-  remove_stale_checkpoint_temporaries(config.run.out);
-  TrainingRun run(config, options);
+  if (options.world.is_root()) remove_stale_checkpoint_temporaries(config.run.out);
+  DataParallel parallel(options.world);
+  TrainingRun run(config, options, parallel);
   if (options.resume) {
     run.resume();
   } else {
@@ -422,6 +533,7 @@ FitResult fit(const TrainConfig& config, const FitOptions& options) {
   result.last_step = run.step();
   result.samples_per_second = samples / std::max(seconds, 1e-9);
   result.data_wait_share = waited / std::max(seconds, 1e-9);
+  result.collective_share = run.collective_seconds() / std::max(seconds, 1e-9);
   return result;
 }
 

@@ -193,7 +193,9 @@ TEST(HeadPhase, RotationOfUnseenPosesFromExactMapsBelow15Degrees) {
   c.run.threads = 2;
   c.run.log_every = 50;
   c.run.checkpoint_every = 1000;
-  const FitResult result = fit(c, {false, -1, false});
+  FitOptions quiet;
+  quiet.progress = false;
+  const FitResult result = fit(c, quiet);
   ASSERT_EQ(result.last_step, 1000);
   RdpnNet net(c.model);
   load_checkpoint(result.checkpoint, net, nullptr);

@@ -94,3 +94,12 @@ if(RDPN_BUILD_TESTS)
   find_package(GTest REQUIRED)
   add_subdirectory(tests)
 endif()
+
+# ---- RDPN_BUILD_FUZZERS (tests/fuzz/; scripts/fuzz.sh) -------------------------------------------
+# libFuzzer targets of every reader of user files, built with clang in their own folder
+# (build-fuzz/): the render/ and train/ libraries instrumented, ASan + UBSan.
+option(RDPN_BUILD_FUZZERS "Build the libFuzzer targets of tests/fuzz (clang only)" OFF)
+if(RDPN_BUILD_FUZZERS)
+  add_subdirectory(tests/fuzz)
+endif()
+# ---- end RDPN_BUILD_FUZZERS ----------------------------------------------------------------------

@@ -311,6 +311,23 @@ int vertex_slot(const std::string& name) {
   return kSkip;
 }
 
+// A number read for a PLY value, as text for an error message (never converted to an integer:
+// it may be huge, fractional or NaN).
+std::string number_text(double value) {
+  char text[32];
+  const auto result = std::to_chars(text, text + sizeof(text), value);
+  return std::string(text, result.ptr);
+}
+
+// A list's element count as read: a whole number in [0, 2^32 - 1] (the ascii reader takes any
+// number, "255.0" too, and a binary int8 count may be negative), else an rdpn::Error naming `what`.
+size_t list_count(double count, const std::string& name, const std::string& what) {
+  if (!(count >= 0 && count <= 4294967295.0) || count != std::floor(count)) {
+    throw_input_error(name, what, "a list count in [0, 4294967295]", number_text(count));
+  }
+  return static_cast<size_t>(count);
+}
+
 template <typename Reader>
 void read_ply_body(Reader& reader, const PlyHeader& header, const std::string& name,
                    TriangleMesh& mesh) {
@@ -347,7 +364,7 @@ void read_ply_body(Reader& reader, const PlyHeader& header, const std::string& n
         for (size_t p = 0; p < element.properties.size(); ++p) {
           const PlyProperty& property = element.properties[p];
           if (property.is_list) {
-            const size_t n = static_cast<size_t>(reader.read(property.count_type, what.c_str()));
+            const size_t n = list_count(reader.read(property.count_type, what.c_str()), name, what);
             for (size_t k = 0; k < n; ++k) reader.read(property.type, what.c_str());
             continue;
           }
@@ -392,23 +409,24 @@ void read_ply_body(Reader& reader, const PlyHeader& header, const std::string& n
             reader.read(property.type, what.c_str());
             continue;
           }
-          const double count = reader.read(property.count_type, what.c_str());
+          const size_t count =
+              list_count(reader.read(property.count_type, what.c_str()), name, what);
           if (static_cast<int>(p) != index_property) {
-            for (size_t k = 0; k < static_cast<size_t>(count); ++k) {
-              reader.read(property.type, what.c_str());
-            }
+            for (size_t k = 0; k < count; ++k) reader.read(property.type, what.c_str());
             continue;
           }
           if (count < 3) {
             throw_input_error(name, "face " + std::to_string(f), "at least 3 vertex indices",
-                              std::to_string(static_cast<long long>(count)));
+                              std::to_string(count));
           }
           polygon.clear();
-          for (size_t k = 0; k < static_cast<size_t>(count); ++k) {
+          for (size_t k = 0; k < count; ++k) {
             const double index = reader.read(property.type, what.c_str());
-            if (index < 0 || index > static_cast<double>(std::numeric_limits<uint32_t>::max())) {
+            // Negated so that NaN (an ascii "nan") fails too.
+            if (!(index >= 0 &&
+                  index <= static_cast<double>(std::numeric_limits<uint32_t>::max()))) {
               throw_input_error(name, "face " + std::to_string(f), "non-negative vertex indices",
-                                std::to_string(static_cast<long long>(index)));
+                                number_text(index));
             }
             polygon.push_back(static_cast<uint32_t>(index));
           }
@@ -424,7 +442,7 @@ void read_ply_body(Reader& reader, const PlyHeader& header, const std::string& n
     for (size_t i = 0; i < element.count; ++i) {
       for (const PlyProperty& property : element.properties) {
         if (property.is_list) {
-          const size_t n = static_cast<size_t>(reader.read(property.count_type, what.c_str()));
+          const size_t n = list_count(reader.read(property.count_type, what.c_str()), name, what);
           for (size_t k = 0; k < n; ++k) reader.read(property.type, what.c_str());
         } else {
           reader.read(property.type, what.c_str());

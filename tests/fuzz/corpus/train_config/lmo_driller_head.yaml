@@ -1,0 +1,44 @@
+# The driller with the head phase (issue 18): 4000 head-phase steps of 32 samples on exact maps
+# at random rotations (about 12 minutes on two cores), then 2800 end-to-end steps of 8 (about 48
+# minutes) in which the head also keeps reading the batch's own corrupted exact maps
+# (head.exact_weight); camera xyz divided by the zoom ratio as the official loader does.
+# Otherwise as lmo_driller.yaml below:
+# Issue 7's one-object accuracy run: the LM-O driller (obj 8) alone, `cpu` preset (input 128,
+# ResNet-18, K = 32), trained from scratch on scenes of scenes/lmo_pbr.yaml rendered by
+# scripts/accuracy_lmo.sh into out/lmo/train_pbr, tested on scenes/lmo_pbr_test.yaml
+# (another seed, unseen floor / wall textures). 3200 steps of 8 samples: measured 8.0-8.5
+# samples/s on two otherwise idle cores (about 52 minutes); 5324 s wall when it shared the cores.
+data:
+  splits: [out/lmo/train_pbr]
+  models: ../shared/data/lmo/models
+  obj_ids: [8]
+  visib_fract_min: 0.1
+  cache_frames: 64
+model:
+  preset: cpu
+  # The cpu preset's decoder (256 channels, three pairs of 3x3 convs at 32 x 32) is 86 % of its
+  # 9.8 GFLOPs per sample; 128 channels and two pairs make the network 3.1 GFLOPs, so a fixed
+  # hour of two cores sees about three times the samples (the budget, not capacity, limits here).
+  decoder_channels: 128
+  decoder_conv_pairs: 2
+  xyz_input: zoom
+head:
+  steps: 4000
+  batch_size: 32
+  lr: 1.0e-3
+  exact_weight: 1
+optim:
+  name: ranger
+  lr: 1.0e-3
+  warmup_steps: 100
+  anneal_point: 0.72
+train:
+  steps: 2800
+  batch_size: 8
+  seed: 1
+  threads: 2
+  loader_threads: 2
+  prefetch: 4
+  checkpoint_every: 200
+  log_every: 10
+  out: out/lmo/runs/driller_head

@@ -1,0 +1,52 @@
+// Writes the seed corpus of fuzz_label_exr (tests/fuzz/corpus/label_exr/) into the folder given as
+// the only argument: small label files as write_label_exr writes them. Run once by hand:
+//   build-fuzz/tests/fuzz/rdpn_fuzz_label_seeds tests/fuzz/corpus/label_exr
+#include <cstdio>
+#include <filesystem>
+
+#include "render/io/label_file.h"
+
+namespace {
+
+// Pixels inside [u0, u1) x [v0, v1) belong to instance 1, the rest is background.
+rdpn::LabelImage labels(int width, int height, int u0, int u1, int v0, int v1) {
+  rdpn::LabelImage image;
+  image.resize(width, height);
+  for (int v = v0; v < v1; ++v) {
+    for (int u = u0; u < u1; ++u) {
+      const size_t i = static_cast<size_t>(v) * width + u;
+      image.instance[i] = 1;
+      image.depth_mm[i] = 500.0f + u;
+      image.obj_x[i] = 1.5f * u;
+      image.obj_y[i] = -2.0f * v;
+      image.obj_z[i] = 3.25f;
+      image.region[i] = 1 + (u + v) % 3;
+      image.res_x[i] = 0.5f;
+      image.res_y[i] = -0.25f * u;
+      image.res_z[i] = 0.125f * v;
+    }
+  }
+  return image;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  if (argc != 2) {
+    std::fprintf(stderr, "usage: %s DIR\n", argv[0]);
+    return 2;
+  }
+  const std::filesystem::path dir = argv[1];
+  std::filesystem::create_directories(dir);
+  rdpn::write_label_exr(dir / "4x3.exr", labels(4, 3, 1, 3, 0, 2));
+  rdpn::write_label_exr(dir / "1x1_empty.exr", labels(1, 1, 0, 0, 0, 0));
+  const rdpn::LabelImage wide = labels(24, 20, 5, 19, 3, 17);
+  rdpn::LabelExtent extent;
+  for (int v = 0; v < wide.height; ++v) {
+    const bool inside = v >= 3 && v < 17;
+    extent.begin.push_back(inside ? 5 : 0);
+    extent.end.push_back(inside ? 19 : 0);
+  }
+  rdpn::write_label_exr(dir / "24x20_extent.exr", wide, extent);
+  return 0;
+}

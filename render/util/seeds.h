@@ -63,10 +63,11 @@ inline uint64_t head_phase_stream(uint64_t train_seed) {
   return train_seed + 0x4EAD;
 }
 
-/// The training seed of data-parallel rank `rank` for what each rank draws alone (the head-phase
-/// map corruption); rank 0 keeps the seed, so that one process draws what it always drew.
-inline uint64_t rank_seed(uint64_t train_seed, int rank) {
-  return rank == 0 ? train_seed : mix64(train_seed ^ mix64(0x2A4C0000ull + rank));
+/// The training seed of shard `shard` of a step's batch (a data-parallel rank's micro-batch) for
+/// what each shard draws alone (the head-phase map corruption); shard 0 keeps the seed, so that
+/// one process in one pass draws what it always drew.
+inline uint64_t shard_seed(uint64_t train_seed, int shard) {
+  return shard == 0 ? train_seed : mix64(train_seed ^ mix64(0x2A4C0000ull + shard));
 }
 
 /// The corruption of the head-phase maps of update `step` (training/head_maps.h).

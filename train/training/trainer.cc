@@ -326,7 +326,7 @@ class TrainingRun {
         const double wait_before = loader.wait_seconds();
         const Batch batch = loader.next().to(device_);
         interval.wait_seconds += loader.wait_seconds() - wait_before;
-        LossTerms part = losses(phase, batch);
+        LossTerms part = losses(phase, batch, world_.rank * micro + m);
         if (micro == 1) {
           part.total.backward();
           terms = part;
@@ -372,9 +372,8 @@ class TrainingRun {
     if (!world_.distributed()) return;
     if (parallel_.same_on_every_rank(parameter_checksum(*net_), "comparing the parameters")) return;
     throw Error("rank " + std::to_string(world_.rank) +
-                ": the parameters of the ranks differ "
-                "after step " +
-                std::to_string(step_) + " (data-parallel training diverged)");
+                ": the parameters of the ranks differ after step " + std::to_string(step_) +
+                " (data-parallel training diverged)");
   }
 
   // Adds part / parts (detached) to `sum`, term by term.
@@ -423,24 +422,29 @@ class TrainingRun {
   }
 
   // The head phase: the pose losses of the head on the batch's corrupted exact maps. End to end:
-  // every loss of the whole network.
-  LossTerms losses(const Phase& phase, const Batch& batch) {
+  // every loss of the whole network. `shard` is the batch's part of the step's global batch
+  // (rank x micro-batches + micro-batch; 0 for one process in one pass).
+  LossTerms losses(const Phase& phase, const Batch& batch, int shard) {
     const ObjectTable& objects = dataset_.objects();
     if (!phase.head) {
       const NetOutput out = net_->forward(batch.input);
       LossTerms terms = rdpn_losses(out, batch.targets, objects, config_.loss);
-      if (config_.head.exact_weight > 0)
-        terms.total = terms.total + config_.head.exact_weight * exact_map_losses(batch).total;
+      if (config_.head.exact_weight > 0) {
+        terms.total =
+            terms.total + config_.head.exact_weight * exact_map_losses(batch, shard).total;
+      }
       return terms;
     }
-    return exact_map_losses(batch);
+    return exact_map_losses(batch, shard);
   }
 
-  // The pose losses of the head alone on the batch's exact maps, corrupted (head_maps.h).
-  LossTerms exact_map_losses(const Batch& batch) {
+  // The pose losses of the head alone on the batch's exact maps, corrupted (head_maps.h); each
+  // shard of a step corrupts from its own seed, so the corruption does not depend on how the
+  // global batch is split over processes and micro-batches (beyond the split itself).
+  LossTerms exact_map_losses(const Batch& batch, int shard) {
     const HeadMaps maps =
         make_head_maps(batch.targets, batch.input, neighbours_, config_.model.residual,
-                       config_.head.maps, seeds::rank_seed(config_.run.seed, world_.rank), step_);
+                       config_.head.maps, seeds::shard_seed(config_.run.seed, shard), step_);
     NetOutput out;
     net_->predict_pose(maps.maps, maps.input, &out);
     return pose_losses(out, batch.targets, dataset_.objects(), config_.loss);

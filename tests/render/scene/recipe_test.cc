@@ -48,7 +48,10 @@ TEST(RecipeParse, MinimalRecipeHasDefaults) {
   EXPECT_EQ(r.camera.intrinsics_name, "lmo");
   EXPECT_EQ(r.camera.intrinsics.width, 640);
   EXPECT_TRUE(r.render.pbr);
+  EXPECT_EQ(r.render.bop_pixels, PixelConvention::kOpenCv);
   EXPECT_TRUE(r.sensor.depth_noise);
+  const Recipe toolkit = parse(std::string(kMinimal) + "render: {pixel_convention: bop-toolkit}\n");
+  EXPECT_EQ(toolkit.render.bop_pixels, PixelConvention::kBopToolkit);
 }
 
 TEST(RecipeParse, ReadsEverySection) {
@@ -158,6 +161,8 @@ TEST(RecipeValidation, WrongTypesAndRangesAreErrors) {
                         "only with shading: pbr");
   EXPECT_ERROR_MENTIONS(std::string(kMinimal) + "render: {labels: maybe}\n", "render.labels",
                         "true or false");
+  EXPECT_ERROR_MENTIONS(std::string(kMinimal) + "render: {pixel_convention: opengl}\n",
+                        "render.pixel_convention", "bop-toolkit", "opengl");
   EXPECT_ERROR_MENTIONS(std::string(kMinimal) + "distractors: {shapes: [box, pyramid]}\n",
                         "distractors.shapes", "pyramid", "cylinder");
   EXPECT_ERROR_MENTIONS(

@@ -45,9 +45,21 @@ Intrinsics crop_intrinsics(const Intrinsics& k_org, const Eigen::Matrix3d& affin
 }
 
 namespace {
-cv::Mat warp(const cv::Mat& image, const Eigen::Matrix3d& affine, int n, int flags) {
-  const cv::Matx23d m(affine(0, 0), affine(0, 1), affine(0, 2), affine(1, 0), affine(1, 1),
-                      affine(1, 2));
+cv::Mat warp(const cv::Mat& image, const Eigen::Matrix3d& affine, int n, int flags,
+             const cv::Point& origin) {
+  cv::Matx23d m(affine(0, 0), affine(0, 1), affine(0, 2), affine(1, 0), affine(1, 1), affine(1, 2));
+  if (origin != cv::Point(0, 0)) {
+    // warpAffine samples the source at inverse(m) x; the window's pixels are the image's less
+    // the origin. invertAffineTransform is the inversion warpAffine makes itself, and taking an
+    // integer off the inverse's offset is exact (the offset is the crop's top left, which the
+    // window holds), so every crop pixel reads the same source pixel as from the whole image.
+    cv::Matx23d inverse;
+    cv::invertAffineTransform(m, inverse);
+    inverse(0, 2) -= origin.x;
+    inverse(1, 2) -= origin.y;
+    m = inverse;
+    flags |= cv::WARP_INVERSE_MAP;
+  }
   cv::Mat out;
   cv::warpAffine(image, out, m, cv::Size(n, n), flags, cv::BORDER_CONSTANT, cv::Scalar::all(0));
   return out;
@@ -55,11 +67,21 @@ cv::Mat warp(const cv::Mat& image, const Eigen::Matrix3d& affine, int n, int fla
 }  // namespace
 
 cv::Mat warp_bilinear(const cv::Mat& image, const Eigen::Matrix3d& affine, int n) {
-  return warp(image, affine, n, cv::INTER_LINEAR);
+  return warp(image, affine, n, cv::INTER_LINEAR, cv::Point(0, 0));
 }
 
 cv::Mat warp_nearest(const cv::Mat& image, const Eigen::Matrix3d& affine, int n) {
-  return warp(image, affine, n, cv::INTER_NEAREST);
+  return warp(image, affine, n, cv::INTER_NEAREST, cv::Point(0, 0));
+}
+
+cv::Mat warp_bilinear(const cv::Mat& window, const Eigen::Matrix3d& affine, int n,
+                      const cv::Point& origin) {
+  return warp(window, affine, n, cv::INTER_LINEAR, origin);
+}
+
+cv::Mat warp_nearest(const cv::Mat& window, const Eigen::Matrix3d& affine, int n,
+                     const cv::Point& origin) {
+  return warp(window, affine, n, cv::INTER_NEAREST, origin);
 }
 
 cv::Mat back_project_depth(const cv::Mat& depth_mm, const Intrinsics& k) {

@@ -46,6 +46,13 @@ cv::Mat warp_bilinear(const cv::Mat& image, const Eigen::Matrix3d& affine, int n
 /// Warps a label or depth image to the n x n crop with nearest neighbour (never blends across
 /// depth edges or between labels), 0 outside.
 cv::Mat warp_nearest(const cv::Mat& image, const Eigen::Matrix3d& affine, int n);
+/// The same crops of a window of the image: `window`'s pixel (0, 0) is image pixel `origin`
+/// (integers), `affine` maps image coordinates as above. Wherever the crop reads pixels inside
+/// the window, the result is bit-identical to the warp of the whole image.
+cv::Mat warp_bilinear(const cv::Mat& window, const Eigen::Matrix3d& affine, int n,
+                      const cv::Point& origin);
+cv::Mat warp_nearest(const cv::Mat& window, const Eigen::Matrix3d& affine, int n,
+                     const cv::Point& origin);
 
 /// Camera xyz map (CV_32FC3, mm) of a crop's depth (CV_32F, mm, 0 = none): pixel (u, v) at depth
 /// d goes to d K^-1 (u, v, 1) with the given intrinsics; 0 where depth is 0.

@@ -51,17 +51,18 @@ namespace {
 
 // The network inputs of a crop (rgb, xyz maps, UV, k_org, box); with `augment_rng`, background
 // replacement (where `instance` is 0) and colour and depth augmentation.
+// The maps may be a window of the image, at `origin` (Frame); `k` is the whole image's camera.
 void fill_inputs(Sample& sample, const cv::Mat& bgr_full, const cv::Mat& depth_mm,
-                 const Intrinsics& k, const cv::Mat* instance, const CropBox& box,
-                 const SampleOptions& options, Rng* augment_rng) {
+                 const cv::Point& origin, const Intrinsics& k, const cv::Mat* instance,
+                 const CropBox& box, const SampleOptions& options, Rng* augment_rng) {
   const int n = options.input_size, m = n / 4, f = n / 8;
   const Eigen::Matrix3d a_n = crop_affine(box, n), a_m = crop_affine(box, m),
                         a_f = crop_affine(box, f);
   // RGB: warp, optional background replacement and colour jitter, BGR -> RGB / 255.
-  cv::Mat bgr = warp_bilinear(bgr_full, a_n, n);
+  cv::Mat bgr = warp_bilinear(bgr_full, a_n, n, origin);
   if (augment_rng) {
     if (instance) {
-      cv::Mat background = warp_nearest(*instance, a_n, n) == 0;
+      cv::Mat background = warp_nearest(*instance, a_n, n, origin) == 0;
       replace_background(bgr, background, options.augment, *augment_rng);
     }
     augment_colour(bgr, options.augment, *augment_rng);
@@ -74,7 +75,7 @@ void fill_inputs(Sample& sample, const cv::Mat& bgr_full, const cv::Mat& depth_m
   // Camera xyz maps at n, n/8 and m: nearest-neighbour depth, back-projected with K_crop of that
   // resolution (or with K_org for the ablation).
   const auto xyz_at = [&](const Eigen::Matrix3d& affine, int size) {
-    cv::Mat depth = warp_nearest(depth_mm, affine, size);
+    cv::Mat depth = warp_nearest(depth_mm, affine, size, origin);
     if (augment_rng) augment_depth(depth, options.augment, *augment_rng);
     const Intrinsics k_used = options.k_crop ? crop_intrinsics(k, affine, size) : k;
     const double zoom = options.xyz_zoom ? n / box.side : 1.0;
@@ -95,7 +96,7 @@ Sample make_test_sample(const cv::Mat& bgr, const cv::Mat& depth_mm, const Intri
   RDPN_CHECK(options.input_size % 32 == 0) << "input size " << options.input_size;
   const CropBox box = crop_box_from_bbox(bbox_xywh, k.width, k.height, options.zoom, nullptr);
   Sample sample;
-  fill_inputs(sample, bgr, depth_mm, k, nullptr, box, options, nullptr);
+  fill_inputs(sample, bgr, depth_mm, cv::Point(0, 0), k, nullptr, box, options, nullptr);
   sample.obj_row = obj_row;
   return sample;
 }
@@ -103,20 +104,26 @@ Sample make_test_sample(const cv::Mat& bgr, const cv::Mat& depth_mm, const Intri
 Sample make_sample(const Frame& frame, int gt_index, const double bbox_xywh[4],
                    const ObjectEntry& object, int64_t obj_row, const SampleOptions& options,
                    Rng* rng) {
+  const CropBox box =
+      crop_box_from_bbox(bbox_xywh, frame.k.width, frame.k.height, options.zoom, rng);
+  return make_sample_in_box(frame, gt_index, box, object, obj_row, options, rng);
+}
+
+Sample make_sample_in_box(const Frame& frame, int gt_index, const CropBox& box,
+                          const ObjectEntry& object, int64_t obj_row, const SampleOptions& options,
+                          Rng* rng) {
   const int n = options.input_size, m = n / 4;
   RDPN_CHECK(n % 32 == 0) << "input size " << n;
   RDPN_CHECK(gt_index >= 0 && gt_index < static_cast<int>(frame.gt.size()));
-  const CropBox box =
-      crop_box_from_bbox(bbox_xywh, frame.k.width, frame.k.height, options.zoom, rng);
   const Eigen::Matrix3d a_m = crop_affine(box, m);
   const bool augment = rng != nullptr && options.augment.enabled;
   Sample sample;
-  fill_inputs(sample, frame.bgr, frame.depth_mm, frame.k, &frame.instance, box, options,
-              augment ? rng : nullptr);
+  fill_inputs(sample, frame.bgr, frame.depth_mm, frame.origin, frame.k, &frame.instance, box,
+              options, augment ? rng : nullptr);
 
   // Targets at m x m from the exact labels: visible mask, nearest-anchor region, residual.
-  const cv::Mat instance = warp_nearest(frame.instance, a_m, m);
-  const cv::Mat obj_xyz = warp_nearest(frame.obj_xyz, a_m, m);
+  const cv::Mat instance = warp_nearest(frame.instance, a_m, m, frame.origin);
+  const cv::Mat obj_xyz = warp_nearest(frame.obj_xyz, a_m, m, frame.origin);
   sample.mask = torch::zeros({1, m, m});
   sample.region = torch::zeros({m, m}, torch::kInt64);
   sample.residual = torch::zeros({3, m, m});

@@ -28,12 +28,15 @@
 
 namespace rdpn::train {
 
-/// One full image with its labels, as read from a BOP split (or rendered).
+/// One image with its labels, as read from a BOP split (or rendered). The maps hold the whole
+/// image, or a window of it (the head phase renders only what a crop reads): map pixel (0, 0)
+/// is image pixel `origin`, and `k` stays the whole image's camera.
 struct Frame {
   cv::Mat bgr;       // CV_8UC3
   cv::Mat depth_mm;  // CV_32F, 0 = none
   cv::Mat instance;  // CV_32F (exact small integers: warpAffine has no int32), gt index + 1
   cv::Mat obj_xyz;   // CV_32FC3, object coordinates of the visible point, mm
+  cv::Point origin{0, 0};
   Intrinsics k;
   std::vector<GtInstance> gt;
 };
@@ -64,6 +67,12 @@ struct Sample {
 Sample make_sample(const Frame& frame, int gt_index, const double bbox_xywh[4],
                    const ObjectEntry& object, int64_t obj_row, const SampleOptions& options,
                    Rng* rng);
+/// The same with the crop box already drawn (crop_box_from_bbox with the same `rng`, the draw
+/// make_sample makes first): `rng` then only augments. The frame's maps must hold every pixel
+/// the crop reads that lies in the image.
+Sample make_sample_in_box(const Frame& frame, int gt_index, const CropBox& box,
+                          const ObjectEntry& object, int64_t obj_row, const SampleOptions& options,
+                          Rng* rng);
 
 /// The inputs of one test-time crop (no labels: targets and pose tensors stay undefined; k_org
 /// and box are set): box (x, y, w, h) as given, no augmentation. bgr CV_8UC3, depth CV_32F mm.

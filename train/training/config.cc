@@ -198,6 +198,7 @@ void read_head(Section s, HeadPhaseConfig& h) {
   s.get_choice("poses", "random", "dataset", h.random_rotations);
   s.get("occluders", h.occluders);
   s.get_choice("depth_noise", h.depth_noise, {"structured_light", "time_of_flight", "none"});
+  s.get_choice("render", h.render, {"crop", "frame"});
   s.get("freeze", h.freeze);
   s.get("exact_weight", h.exact_weight, 0, 1e6);
   s.get("corrupt", h.maps.enabled);
@@ -226,6 +227,7 @@ void read_run(Section s, RunConfig& r, int64_t head_steps) {
   s.get("loader_threads", r.loader_threads, 0, 4096);
   s.get("prefetch", r.prefetch, 1, 4096);
   s.get("checkpoint_every", r.checkpoint_every, 1, kInt64Max);
+  s.get("keep_every", r.keep_every, 0, kInt64Max);
   s.get("log_every", r.log_every, 1, kInt64Max);
   s.get("out", r.out);
   s.get_choice("device", r.device, {"cpu", "cuda"});
@@ -356,6 +358,7 @@ std::string config_to_yaml(const TrainConfig& c) {
   e << YAML::Key << "poses" << YAML::Value << (h.random_rotations ? "random" : "dataset");
   e << YAML::Key << "occluders" << YAML::Value << h.occluders;
   e << YAML::Key << "depth_noise" << YAML::Value << h.depth_noise;
+  e << YAML::Key << "render" << YAML::Value << h.render;
   e << YAML::Key << "freeze" << YAML::Value << h.freeze;
   e << YAML::Key << "exact_weight" << YAML::Value << h.exact_weight;
   e << YAML::Key << "corrupt" << YAML::Value << h.maps.enabled;
@@ -379,6 +382,7 @@ std::string config_to_yaml(const TrainConfig& c) {
   e << YAML::Key << "loader_threads" << YAML::Value << r.loader_threads;
   e << YAML::Key << "prefetch" << YAML::Value << r.prefetch;
   e << YAML::Key << "checkpoint_every" << YAML::Value << r.checkpoint_every;
+  e << YAML::Key << "keep_every" << YAML::Value << r.keep_every;
   e << YAML::Key << "log_every" << YAML::Value << r.log_every;
   e << YAML::Key << "out" << YAML::Value << r.out;
   e << YAML::Key << "device" << YAML::Value << r.device;

@@ -43,6 +43,7 @@ struct RunConfig {
   int loader_threads = 2;   // sample-making threads
   int prefetch = 4;         // batches made ahead
   int64_t checkpoint_every = 200;
+  int64_t keep_every = 0;  // also keep checkpoint-STEP.pt at multiples of this (0: none)
   int64_t log_every = 10;
   std::string out = "runs/rdpn";
   std::string device = "cpu";  // cpu or cuda (a CUDA build of LibTorch)
@@ -58,6 +59,9 @@ struct HeadPhaseConfig {
   bool random_rotations = true;  // poses: random (Dataset::random_pose_sample) or dataset
   bool occluders = true;         // random poses among the frame's other instances (or alone)
   std::string depth_noise = "structured_light";  // random poses' depth: a sensor model or none
+  // What random poses trace: "crop" (only the window the sample's crop reads: the same maps as
+  // "frame", the whole image, at a fraction of the cost).
+  std::string render = "crop";
   bool freeze = false;  // the end-to-end steps leave the head as this phase left it
   // Weight of a second pose loss in every end-to-end step: the head on the batch's own exact maps,
   // corrupted as in this phase (`maps`), beside the head on the decoder's maps; 0: none. Keeps

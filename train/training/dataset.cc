@@ -1,6 +1,7 @@
 #include "train/training/dataset.h"
 
 #include <algorithm>
+#include <climits>
 #include <cmath>
 #include <limits>
 #include <set>
@@ -23,6 +24,8 @@ fs::path split_folder(const std::string& text) {
   return dir;
 }
 
+constexpr int kNoiseMargin = 16;
+
 // The exact depth of `labels` (CV_32F, mm) with `model`'s sensor noise applied inside the box
 // `visible` and a margin of 16 pixels (where the head reads depth: its input is multiplied by the
 // mask, which the head phase's corruption dilates by at most a few pixels), exact outside it; the
@@ -33,10 +36,10 @@ cv::Mat depth_with_noise_around(const LabelImage& labels, const Intrinsics& k,
   cv::Mat depth =
       cv::Mat(labels.height, labels.width, CV_32F, const_cast<float*>(labels.depth_mm.data()))
           .clone();
-  constexpr int kMargin = 16;
-  const cv::Rect roi = cv::Rect(visible.x - kMargin, visible.y - kMargin,
-                                visible.width + 2 * kMargin, visible.height + 2 * kMargin) &
-                       cv::Rect(0, 0, labels.width, labels.height);
+  const cv::Rect roi =
+      cv::Rect(visible.x - kNoiseMargin, visible.y - kNoiseMargin, visible.width + 2 * kNoiseMargin,
+               visible.height + 2 * kNoiseMargin) &
+      cv::Rect(0, 0, labels.width, labels.height);
   Intrinsics sub = k;  // the same camera, its image cut to the region
   sub.cx -= roi.x;
   sub.cy -= roi.y;
@@ -47,6 +50,64 @@ cv::Mat depth_with_noise_around(const LabelImage& labels, const Intrinsics& k,
   const std::vector<float> noisy = apply_depth_noise(clean, cv::Mat(), sub, model, seed);
   cv::Mat(roi.height, roi.width, CV_32F, const_cast<float*>(noisy.data())).copyTo(depth(roi));
   return depth;
+}
+
+// `rect` grown outward to multiples of 4 and clipped to `image`: the tracer's 4 x 4 packets of
+// such a window hold the rays they hold in the whole image, so its hits are the whole image's.
+PixelRect packet_aligned(const PixelRect& rect, const PixelRect& image) {
+  PixelRect r;
+  r.u0 = std::max(image.u0, rect.u0 - ((rect.u0 % 4) + 4) % 4);
+  r.v0 = std::max(image.v0, rect.v0 - ((rect.v0 % 4) + 4) % 4);
+  r.u1 = std::min(image.u1, rect.u1 + ((4 - rect.u1 % 4) % 4 + 4) % 4);
+  r.v1 = std::min(image.v1, rect.v1 + ((4 - rect.v1 % 4) % 4 + 4) % 4);
+  return r;
+}
+
+PixelRect unite(const PixelRect& a, const PixelRect& b) {
+  return {std::min(a.u0, b.u0), std::min(a.v0, b.v0), std::max(a.u1, b.u1), std::max(a.v1, b.v1)};
+}
+
+// The camera of the window `rect` of `k`'s image (pixel (0, 0) of the window is image pixel
+// (rect.u0, rect.v0)).
+Intrinsics window_camera(const Intrinsics& k, const PixelRect& rect) {
+  Intrinsics w = k;
+  w.cx -= rect.u0;
+  w.cy -= rect.v0;
+  w.width = rect.width();
+  w.height = rect.height();
+  return w;
+}
+
+// The pixels a crop's warps read (nearest and bilinear, at any output size), with a margin.
+PixelRect crop_rect(const CropBox& box) {
+  const double half = 0.5 * box.side;
+  return {static_cast<int>(std::floor(box.centre.x() - half)) - 2,
+          static_cast<int>(std::floor(box.centre.y() - half)) - 2,
+          static_cast<int>(std::ceil(box.centre.x() + half)) + 3,
+          static_cast<int>(std::ceil(box.centre.y() + half)) + 3};
+}
+
+// The pixels depth_with_noise_around reads for the visible box `r` (before clipping).
+PixelRect noise_rect(const cv::Rect& r) {
+  return {r.x - kNoiseMargin, r.y - kNoiseMargin, r.x + r.width + kNoiseMargin,
+          r.y + r.height + kNoiseMargin};
+}
+
+// The bounding rectangle (image coordinates) of the pixels of instance `id` in `labels`, the
+// maps of the window `rect` of the image; empty if none.
+cv::Rect visible_box(const LabelImage& labels, uint32_t id, const PixelRect& rect) {
+  int u0 = INT_MAX, v0 = INT_MAX, u1 = -1, v1 = -1;
+  for (int v = 0; v < labels.height; ++v) {
+    for (int u = 0; u < labels.width; ++u) {
+      if (labels.instance[static_cast<size_t>(v) * labels.width + u] != id) continue;
+      u0 = std::min(u0, u);
+      u1 = std::max(u1, u);
+      v0 = std::min(v0, v);
+      v1 = std::max(v1, v);
+    }
+  }
+  if (u1 < 0) return {};
+  return {rect.u0 + u0, rect.v0 + v0, u1 - u0 + 1, v1 - v0 + 1};  // as cv::boundingRect
 }
 
 }  // namespace
@@ -197,9 +258,16 @@ void Dataset::enable_random_poses(const RandomPoseOptions& options) {
   if (!renderer_) renderer_ = std::make_unique<LabelRenderer>(db_);
   for (const auto& [id, object] : db_.objects()) {
     double radius = 0;
-    for (const auto& v : object.mesh.vertices_mm)
-      radius = std::max(radius, static_cast<double>(v.norm()));
+    Eigen::Vector3d lo = Eigen::Vector3d::Constant(1e30), hi = -lo;
+    for (const auto& v : object.mesh.vertices_mm) {
+      const Eigen::Vector3d p = v.cast<double>();
+      radius = std::max(radius, p.norm());
+      lo = lo.cwiseMin(p);
+      hi = hi.cwiseMax(p);
+    }
     bounding_radius_mm_[id] = radius;
+    mesh_box_[id].min_mm = lo;
+    mesh_box_[id].size_mm = hi - lo;
   }
 }
 
@@ -249,17 +317,22 @@ std::vector<GtInstance> Dataset::random_pose_instances(const std::vector<GtInsta
   return out;
 }
 
+LabelImage Dataset::render_window(const Intrinsics& k, const std::vector<GtInstance>& instances,
+                                  const PixelRect& rect) const {
+  LabelPassOptions pass;
+  pass.amodal = false;
+  return renderer_->render(window_camera(k, rect), instances, pass).labels;
+}
+
 Sample Dataset::random_pose_sample(size_t index, const SampleOptions& options, Rng& rng) const {
   RDPN_CHECK(renderer_ != nullptr) << "enable_random_poses() was not called";
   const InstanceRef& ref = instances_.at(index);
   const Scene& s = scene(ref);
   Frame frame;
   frame.k = s.camera.at(ref.im_id).intrinsics;
-  const int w = frame.k.width, h = frame.k.height;
+  const PixelRect image{0, 0, frame.k.width, frame.k.height};
   const std::vector<GtInstance>& originals = s.gt.at(ref.im_id);
   constexpr int target = 0;  // random_pose_instances puts the moved instance first
-  LabelPassOptions pass;
-  pass.amodal = false;
   // A rotation that leaves some of the object in view (the original translation nearly always
   // does; a few tries cover the rest).
   for (int attempt = 0;; ++attempt) {
@@ -267,21 +340,35 @@ Sample Dataset::random_pose_sample(size_t index, const SampleOptions& options, R
     instance.cam_from_obj.R = rng.rotation();
     instance.cam_from_obj.t_mm *= rng.uniform(0.8, 1.25);
     frame.gt = random_pose_instances(originals, ref.gt_index, instance, frame.k);
-    const LabelImage labels = renderer_->render(frame.k, frame.gt, pass).labels;
-    set_frame_labels(labels, &frame);
-    std::vector<cv::Point> visible;
-    cv::findNonZero(frame.instance == static_cast<float>(target + 1), visible);
-    if (visible.empty() && attempt < 8) continue;
-    if (visible.empty())
+    // The visible box: the whole image, or the window where the object can be.
+    const PixelRect first = random_poses_.crop_window
+                                ? packet_aligned(projected_box(frame.k, mesh_box_.at(ref.obj_id),
+                                                               instance.cam_from_obj, image),
+                                                 image)
+                                : image;
+    LabelImage labels = first.empty() ? LabelImage() : render_window(frame.k, frame.gt, first);
+    const cv::Rect r = visible_box(labels, target + 1, first);
+    if (r.empty() && attempt < 8) continue;
+    if (r.empty())
       throw_input_error(s.paths.scene_gt().string(), "instance " + std::to_string(ref.gt_index),
                         "an object that stays in view at random rotations", "none in view");
-    const cv::Rect r = cv::boundingRect(visible);  // BOP's box: w = max - min
-    frame.depth_mm =
-        depth_with_noise_around(labels, frame.k, r, random_poses_.depth_noise, rng.next());
-    frame.bgr = cv::Mat::zeros(h, w, CV_8UC3);
-    const double box[4] = {double(r.x), double(r.y), double(r.width - 1), double(r.height - 1)};
+    const uint64_t noise_seed = rng.next();
+    const double bbox[4] = {double(r.x), double(r.y), double(r.width - 1), double(r.height - 1)};
+    const CropBox box = crop_box_from_bbox(bbox, frame.k.width, frame.k.height, options.zoom, &rng);
+    // The maps: the window that the crop and the depth noise read (or the whole image again).
+    PixelRect window = first;
+    if (random_poses_.crop_window) {
+      window = packet_aligned(unite(crop_rect(box), noise_rect(r)), image);
+      labels = render_window(frame.k, frame.gt, window);
+    }
+    frame.origin = cv::Point(window.u0, window.v0);
+    set_frame_labels(labels, &frame);
+    const cv::Rect r_window = r - frame.origin;
+    frame.depth_mm = depth_with_noise_around(labels, window_camera(frame.k, window), r_window,
+                                             random_poses_.depth_noise, noise_seed);
+    frame.bgr = cv::Mat::zeros(window.height(), window.width(), CV_8UC3);
     const int row = table_.row(ref.obj_id);
-    return make_sample(frame, target, box, table_.entries[row], row, options, &rng);
+    return make_sample_in_box(frame, target, box, table_.entries[row], row, options, &rng);
   }
 }
 

@@ -28,6 +28,10 @@ struct RandomPoseOptions {
   // The depth the head reads: a sensor model applied to the exact depth (holes at grazing angles
   // and edges, axial noise, quantisation), as the split's own depth images have; or none (exact).
   DepthNoiseModel depth_noise = DepthNoiseModel::structured_light();
+  // true: trace only the window of the image that the sample's crop and the depth noise read
+  // (twice: the target's projected box for its visible box, then the crop); false: the whole
+  // image. The samples are bit-identical (the window is aligned to the tracer's 4 x 4 packets).
+  bool crop_window = true;
 };
 
 struct InstanceRef {
@@ -85,10 +89,14 @@ class Dataset {
   std::vector<GtInstance> random_pose_instances(const std::vector<GtInstance>& originals,
                                                 int target, const GtInstance& moved,
                                                 const Intrinsics& k) const;
+  /// The exact labels of `instances` in the window `rect` of camera `k`'s image.
+  LabelImage render_window(const Intrinsics& k, const std::vector<GtInstance>& instances,
+                           const PixelRect& rect) const;
 
   DataConfig data_;
   RandomPoseOptions random_poses_;
   std::map<int, double> bounding_radius_mm_;  // of every model about its origin (random poses)
+  std::map<int, ModelInfo> mesh_box_;         // of every model's vertices (random poses)
   ObjectDb db_;
   ObjectTable table_;
   std::map<std::pair<int, int>, Scene> scenes_;  // (split, scene_id)

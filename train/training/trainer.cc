@@ -37,12 +37,14 @@ struct LogRow {
   double lr = 0;
   std::map<std::string, double> losses;
   double samples_per_second = 0, data_wait_share = 0;
+  double wall_seconds =
+      0;  // training wall time since the run began (a resumed run goes on counting)
 };
 
 std::string csv_header() {
   std::string h = "step,lr";
   for (const char* t : kTerms) h += std::string(",") + t;
-  return h + ",samples_per_s,data_wait_share\n";
+  return h + ",samples_per_s,data_wait_share,wall_s\n";
 }
 
 std::string csv_line(const LogRow& r) {
@@ -54,7 +56,7 @@ std::string csv_line(const LogRow& r) {
     const auto it = r.losses.find(t);
     if (it != r.losses.end()) s << it->second;
   }
-  s << "," << r.samples_per_second << "," << r.data_wait_share << "\n";
+  s << "," << r.samples_per_second << "," << r.data_wait_share << "," << r.wall_seconds << "\n";
   return s.str();
 }
 
@@ -78,6 +80,7 @@ std::vector<LogRow> read_log(const fs::path& file, int64_t last_step) {
       if (!cells[2 + i].empty()) r.losses[kTerms[i]] = std::stod(cells[2 + i]);
     if (cells.size() > 2 + std::size(kTerms)) r.samples_per_second = std::stod(cells[9]);
     if (cells.size() > 3 + std::size(kTerms)) r.data_wait_share = std::stod(cells[10]);
+    if (cells.size() > 4 + std::size(kTerms)) r.wall_seconds = std::stod(cells[11]);
     rows.push_back(r);
   }
   return rows;
@@ -202,6 +205,7 @@ std::vector<torch::Tensor> phase_parameters(RdpnNet& net, const Phase& phase, bo
 RandomPoseOptions random_pose_options(const HeadPhaseConfig& head) {
   RandomPoseOptions o;
   o.occluders = head.occluders;
+  o.crop_window = head.render == "crop";
   o.depth_noise = head.depth_noise == "time_of_flight" ? DepthNoiseModel::time_of_flight()
                   : head.depth_noise == "none"         ? DepthNoiseModel::none()
                                                        : DepthNoiseModel::structured_light();
@@ -289,6 +293,7 @@ class TrainingRun {
     optimizer_ = make_optimizer(saved);
     load_checkpoint(checkpoint_file_, net_, optimizer_.get());
     log_ = read_log(dir_ / "log.csv", step_);
+    if (!log_.empty()) wall_before_ = log_.back().wall_seconds;
     if (world_.is_root()) write_file_atomic(dir_ / "config.yaml", info_.config_yaml);
   }
 
@@ -351,8 +356,11 @@ class TrainingRun {
         log_line(phase, lr, terms, total, interval, bar);
         check_ranks_agree();
       }
-      // A checkpoint at every interval, at the end of this run and at the end of the head phase.
-      if (step_ % config_.run.checkpoint_every == 0 || step_ == last || step_ == phase.last) save();
+      // A checkpoint at every interval, at the end of this run and at the end of the head phase;
+      // a kept one at every train.keep_every.
+      const bool keep = config_.run.keep_every > 0 && step_ % config_.run.keep_every == 0;
+      if (step_ % config_.run.checkpoint_every == 0 || step_ == last || step_ == phase.last || keep)
+        save(keep);
     }
     for (const auto& loader : loaders) waited += loader->wait_seconds();
   }
@@ -473,6 +481,8 @@ class TrainingRun {
     for (const auto& [name, value] : terms.values()) row.losses[name] = value;
     row.samples_per_second = interval.steps * phase.batch_size / std::max(seconds, 1e-9);
     row.data_wait_share = interval.wait_seconds / std::max(seconds, 1e-9);
+    row.wall_seconds =
+        wall_before_ + std::chrono::duration<double>(Clock::now() - started_).count();
     log_.push_back(row);
     if (bar) {
       char status[64];
@@ -483,10 +493,14 @@ class TrainingRun {
     interval = Interval();
   }
 
-  void save() {
+  void save(bool keep = false) {
     if (!world_.is_root()) return;
     info_.step = step_;
     save_checkpoint(checkpoint_file_, net_, *optimizer_, info_);
+    if (keep) {
+      const fs::path kept = dir_ / ("checkpoint-" + std::to_string(step_) + ".pt");
+      save_checkpoint(kept, net_, *optimizer_, info_);
+    }
     write_log_and_plot(dir_, log_);
   }
 
@@ -507,6 +521,8 @@ class TrainingRun {
   double collective_seconds_ = 0;
   int64_t step_ = 0;  // updates done, both phases
   std::vector<LogRow> log_;
+  const Clock::time_point started_ = Clock::now();
+  double wall_before_ = 0;  // wall_s of the log's last row when resumed
 };
 
 }  // namespace

@@ -2,6 +2,9 @@
 // back-projection, the 6D rotation, allocentric <-> egocentric and SITE round trips.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
+
 #include <Eigen/Geometry>
 #include <opencv2/core.hpp>
 
@@ -98,6 +101,42 @@ TEST(Crop, DynamicZoomInStaysWithinItsRanges) {
     EXPECT_LE(std::abs(box.centre.x() - 130), 0.25 * 60 + 1e-9);
     EXPECT_LE(std::abs(box.centre.y() - 140), 0.25 * 40 + 1e-9);
   }
+}
+
+// A crop read from a window of the image (at any origin, aligned or not) is the crop of the whole
+// image, bit for bit, for both warps and many boxes and sizes: what lets the head phase trace
+// only the window its crops read.
+TEST(Crop, WarpsOfAWindowAreTheWarpsOfTheWholeImage) {
+  cv::Mat image(480, 640, CV_32FC3);
+  cv::randu(image, cv::Scalar::all(-1000), cv::Scalar::all(1000));
+  Rng rng(3, 0);
+  int compared = 0;
+  for (int trial = 0; trial < 200; ++trial) {
+    CropBox box;
+    box.centre = Eigen::Vector2d(rng.uniform(-40, 680), rng.uniform(-40, 520));
+    box.side = rng.uniform(8, 400);
+    const int n = trial % 3 == 0 ? 128 : trial % 3 == 1 ? 32 : 16;
+    const Eigen::Matrix3d affine = crop_affine(box, n);
+    // The window: what the crop reads, with a margin, clipped to the image.
+    const int u0 = std::clamp(int(std::floor(box.centre.x() - box.side / 2)) - 2, 0, 640);
+    const int v0 = std::clamp(int(std::floor(box.centre.y() - box.side / 2)) - 2, 0, 480);
+    const int u1 = std::clamp(int(std::ceil(box.centre.x() + box.side / 2)) + 3, 0, 640);
+    const int v1 = std::clamp(int(std::ceil(box.centre.y() + box.side / 2)) + 3, 0, 480);
+    if (u1 <= u0 || v1 <= v0) continue;
+    const cv::Mat window = image(cv::Rect(u0, v0, u1 - u0, v1 - v0)).clone();
+    const cv::Point origin(u0, v0);
+    for (const bool nearest : {true, false}) {
+      const cv::Mat whole =
+          nearest ? warp_nearest(image, affine, n) : warp_bilinear(image, affine, n);
+      const cv::Mat part = nearest ? warp_nearest(window, affine, n, origin)
+                                   : warp_bilinear(window, affine, n, origin);
+      ASSERT_EQ(cv::norm(whole, part, cv::NORM_INF), 0.0)
+          << (nearest ? "nearest" : "bilinear") << ", trial " << trial << ", origin (" << u0 << ", "
+          << v0 << "), n " << n;
+    }
+    ++compared;
+  }
+  EXPECT_GT(compared, 150);
 }
 
 TEST(PoseEncoding, SixDRoundTrip) {

@@ -143,6 +143,41 @@ TEST(HeadPhase, RandomPosesAreOccludedByTheFramesOtherInstancesAndReadASensorsDe
 
 // head.freeze: the end-to-end steps train everything but the head, which stays as the head
 // phase left it; a resume across the phase boundary keeps that.
+// The head phase traces only the window that each sample's crop and depth noise read: its samples
+// are the whole frame's bit for bit, with occluders, the sensor model, Dynamic Zoom-In jitter and
+// augmentation drawn as in training.
+TEST(HeadPhase, CropWindowSamplesAreBitIdenticalToWholeFrameSamples) {
+  TrainConfig c = test::tiny_config(test::fresh_dir());
+  c.data.max_instances = 0;
+  c.augment = AugmentOptions{};
+  c.zoom = ZoomInOptions{};
+  RandomPoseOptions window, whole;
+  whole.crop_window = false;
+  const int count = 15;  // every instance of the tiny split once
+  const Batch a = random_pose_batch(c, window, count);
+  const Batch b = random_pose_batch(c, whole, count);
+  const std::vector<std::pair<const char*, std::pair<torch::Tensor, torch::Tensor>>> tensors = {
+      {"rgb", {a.input.rgb, b.input.rgb}},
+      {"xyz_fuse", {a.input.xyz_fuse, b.input.xyz_fuse}},
+      {"xyz_out", {a.input.xyz_out, b.input.xyz_out}},
+      {"uv", {a.input.uv, b.input.uv}},
+      {"mask", {a.targets.mask, b.targets.mask}},
+      {"region", {a.targets.region, b.targets.region}},
+      {"coord", {a.targets.coord, b.targets.coord}},
+      {"rot_allo", {a.targets.rot_allo, b.targets.rot_allo}},
+      {"site", {a.targets.site, b.targets.site}},
+      {"t_mm", {a.t_mm, b.t_mm}},
+      {"box", {a.box, b.box}}};
+  for (const auto& [name, pair] : tensors) {
+    ASSERT_TRUE(pair.first.defined() && pair.second.defined()) << name;
+    EXPECT_TRUE(torch::equal(pair.first, pair.second)) << name;
+  }
+  // Not vacuous: the targets are seen with depth, and some pixels lack it (the sensor model).
+  const auto visible = a.targets.mask.squeeze(1) > 0.5;
+  EXPECT_GT(visible.sum().item<int64_t>(), 15 * 20);
+  EXPECT_GT((a.input.xyz_out.select(1, 2).masked_select(visible) > 0).sum().item<int64_t>(), 0);
+}
+
 TEST(HeadPhase, FrozenHeadStaysAsTheHeadPhaseLeftIt) {
   TrainConfig c = test::tiny_config(test::fresh_dir());
   c.head.steps = 3;

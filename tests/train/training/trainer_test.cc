@@ -232,7 +232,8 @@ TEST(Fit, ResumeEqualsAnUninterruptedRun) {
 
   TrainConfig split = straight;
   split.run.out = (root / "split").string();
-  options.stop_after = 4;  // checkpoint at 3 (interval) and at 4 (stop)
+  options.stop_after = 4;    // checkpoint at 3 (interval) and at 4 (stop)
+  split.run.keep_every = 4;  // kept checkpoints change nothing of the run
   const FitResult first = fit(split, options);
   EXPECT_EQ(first.last_step, 4);
   options.stop_after = -1;
@@ -246,6 +247,28 @@ TEST(Fit, ResumeEqualsAnUninterruptedRun) {
     EXPECT_EQ(first.total_losses[i], full.total_losses[i]) << "step " << i + 1;
     EXPECT_EQ(second.total_losses[i], full.total_losses[4 + i]) << "step " << i + 5;
   }
+  // train.keep_every kept the checkpoints of steps 4 and 8 (one from each invocation), and the
+  // log's wall seconds go on counting across the resume.
+  for (const int step : {4, 8}) {
+    const fs::path kept = root / "split" / ("checkpoint-" + std::to_string(step) + ".pt");
+    ASSERT_TRUE(fs::exists(kept)) << kept;
+    EXPECT_EQ(read_checkpoint_info(kept).step, step);
+  }
+  EXPECT_FALSE(fs::exists(root / "split" / "checkpoint-3.pt"));
+  std::ifstream log(root / "split" / "log.csv");
+  std::string line;
+  std::getline(log, line);
+  EXPECT_EQ(line.substr(line.rfind(',') + 1), "wall_s");
+  double previous = 0;
+  int rows = 0;
+  while (std::getline(log, line)) {
+    const double wall = std::stod(line.substr(line.rfind(',') + 1));
+    EXPECT_GT(wall, 0) << line;
+    EXPECT_GE(wall, previous) << line;
+    previous = wall;
+    ++rows;
+  }
+  EXPECT_EQ(rows, 8);
   // Resuming with another training configuration is refused, naming the checkpoint.
   TrainConfig other = split;
   other.model.anchors = 4;

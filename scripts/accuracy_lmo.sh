@@ -10,6 +10,10 @@
 #                                       first), evaluated as `driller` is, and also with the head
 #                                       on the exact maps of the test targets (eval/NAME_exact) and
 #                                       with the head's pose refined by ICP (eval/NAME_head_icp)
+#   scripts/accuracy_lmo.sh curve       accuracy against training minutes of run RUN: every kept
+#                                       checkpoint-STEP.pt (train.keep_every) from CURVE_FROM on
+#                                       evaluated with each pose of CURVE_POSES ("head lsf"):
+#                                       eval/RUN_curve<STEP>_<pose>, table eval/RUN_curve.md
 #   scripts/accuracy_lmo.sh baseline    the trivial baseline (box centre at the median depth,
 #                                       mean training rotation) on the same test frames
 #   scripts/accuracy_lmo.sh ablations   the paper's ablations on the driller setting, each with
@@ -93,6 +97,22 @@ case "${1:-}" in
         --threads "$THREADS" --quiet "$@" ${EVAL_EXTRA:-}
     done
     ;;
+  curve)
+    name="${RUN:-driller_head}"
+    poses="${CURVE_POSES:-head lsf}"
+    for checkpoint in "$OUT/runs/$name"/checkpoint-*.pt; do
+      step="${checkpoint##*checkpoint-}"
+      step="${step%.pt}"
+      [ "$step" -ge "${CURVE_FROM:-0}" ] || continue
+      for pose in $poses; do
+        folder="$OUT/eval/${name}_curve${step}_$pose"
+        [ -f "$folder/metrics.json" ] && continue
+        "$TRAIN" eval --checkpoint "$checkpoint" --dataset "$OUT" --split test_pbr \
+          --models "$MODELS" --out "$folder" --threads "$THREADS" --quiet --pose "$pose" \
+          ${EVAL_EXTRA:-}
+      done
+    done
+    python3 scripts/accuracy_curve.py "$OUT" "$name" 8 $poses | tee "$OUT/eval/${name}_curve.md" ;;
   baseline)
     "$TRAIN" eval --baseline "$OUT/train_pbr" --dataset "$OUT" --split test_pbr \
       --models "$MODELS" --out "$OUT/eval/baseline" --quiet ;;

@@ -24,19 +24,7 @@ JOBS="${RDPN_JOBS:-$(nproc)}"
 RSS_MB="${RDPN_FUZZ_RSS_MB:-2048}"
 
 PACKAGES=(clang libclang-rt-14-dev)
-missing=()
-for package in "${PACKAGES[@]}"; do
-  dpkg-query -W -f='${Status}' "$package" 2>/dev/null | grep -q "install ok installed" ||
-    missing+=("$package")
-done
-if [ ${#missing[@]} -gt 0 ]; then
-  echo "fuzz: installing ${missing[*]}"
-  SUDO=""
-  [ "$(id -u)" -ne 0 ] && SUDO="sudo"
-  export DEBIAN_FRONTEND=noninteractive
-  $SUDO apt-get update -q
-  $SUDO apt-get install -y -q --no-install-recommends "${missing[@]}"
-fi
+bash scripts/install_packages.sh fuzz "${PACKAGES[@]}"
 
 # RelWithDebInfo with -O2 and no NDEBUG: assert() and Eigen's checks stay on.
 cmake -S . -B "$BUILD_DIR" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_COMPILER=clang++ \

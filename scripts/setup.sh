@@ -17,19 +17,7 @@ PACKAGES=(
   python3-vispy python3-opengl libegl1 libegl-mesa0 libgl1-mesa-dri
 )
 
-missing=()
-for package in "${PACKAGES[@]}"; do
-  dpkg-query -W -f='${Status}' "$package" 2>/dev/null | grep -q "install ok installed" ||
-    missing+=("$package")
-done
-if [ ${#missing[@]} -gt 0 ]; then
-  echo "setup: installing ${missing[*]}"
-  SUDO=""
-  [ "$(id -u)" -ne 0 ] && SUDO="sudo"
-  export DEBIAN_FRONTEND=noninteractive
-  $SUDO apt-get update -q
-  $SUDO apt-get install -y -q --no-install-recommends "${missing[@]}"
-fi
+bash scripts/install_packages.sh setup "${PACKAGES[@]}"
 
 BUILD_DIR="${RDPN_BUILD_DIR:-build}"
 JOBS="${RDPN_JOBS:-$(nproc)}"

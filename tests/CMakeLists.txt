@@ -27,6 +27,7 @@ add_executable(rdpn_render_tests
   render/test_meshes.cc
   render/test_paths.cc
   render/test_process.cc
+  render/test_shell.cc
   render/test_scenes.cc
   render/util/atomic_file_test.cc
   render/util/json_io_test.cc

@@ -364,11 +364,8 @@ LabelsRunSummary DatasetLabeler::run(Progress* progress) {
     RenderedFrame& frame = owned->frame;
     renderer.render_into(camera.intrinsics, instances, {}, {}, frame);
     // The pass behind mask/, mask_visib/ and scene_gt_info.json.
-    RenderedFrame& bop = options_.bop_pixels == PixelConvention::kOpenCv ? frame : owned->sampled;
-    if (&bop != &frame) {
-      renderer.render_into(sampling_camera(camera.intrinsics, options_.bop_pixels), instances, {},
-                           {}, bop);
-    }
+    const RenderedFrame& bop = bop_label_pass(renderer, camera.intrinsics, instances, {},
+                                              options_.bop_pixels, frame, owned->sampled);
 
     const bool has_depth = scene.has_depth[job.slot];
     std::vector<float>& measured = owned->measured;

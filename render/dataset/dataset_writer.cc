@@ -31,15 +31,12 @@ void set_bop_visibility(const LabelRenderer& renderer, const std::vector<ExtraIn
   const Intrinsics& K = frame.camera.intrinsics;
   std::vector<float> clean;
   depth_as_read_back(frame.rendered.labels.depth_mm, frame.camera.depth_scale, clean);
-  if (pixels == PixelConvention::kOpenCv) {
-    frame.bop_amodal.clear();
-    frame.visible =
-        bop19_visible_masks(renderer, K, frame.gt, frame.rendered, clean, kBop19DeltaMm, pixels);
-    return;
-  }
-  RenderedFrame sampled = renderer.render(sampling_camera(K, pixels), frame.gt, {}, extras);
-  frame.visible = bop19_visible_masks(renderer, K, frame.gt, sampled, clean, kBop19DeltaMm, pixels);
-  frame.bop_amodal = std::move(sampled.amodal);
+  RenderedFrame sampled;
+  const RenderedFrame& bop =
+      bop_label_pass(renderer, K, frame.gt, extras, pixels, frame.rendered, sampled);
+  frame.visible = bop19_visible_masks(renderer, K, frame.gt, bop, clean, kBop19DeltaMm, pixels);
+  frame.bop_amodal.clear();  // empty: the rendered pass's silhouettes are BOP's
+  if (&bop == &sampled) frame.bop_amodal = std::move(sampled.amodal);
 }
 
 fs::path scene_lock_file(const fs::path& split_dir, int scene_id) {

@@ -211,4 +211,14 @@ std::vector<GtInfo> frame_gt_info(const std::vector<AmodalSilhouette>& amodal_si
   return infos;
 }
 
+const RenderedFrame& bop_label_pass(const LabelRenderer& renderer, const Intrinsics& camera,
+                                    const std::vector<GtInstance>& instances,
+                                    const std::vector<ExtraInstance>& extras,
+                                    PixelConvention pixels, const RenderedFrame& opencv,
+                                    RenderedFrame& storage) {
+  if (pixels == PixelConvention::kOpenCv) return opencv;
+  renderer.render_into(sampling_camera(camera, pixels), instances, {}, extras, storage);
+  return storage;
+}
+
 }  // namespace rdpn

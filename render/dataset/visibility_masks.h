@@ -79,4 +79,14 @@ void bop19_into_zeros(const LabelRenderer& renderer, const Intrinsics& camera,
                       std::vector<cv::Mat>& masks,
                       PixelConvention convention = PixelConvention::kOpenCv);
 
+/// The label pass that BOP's files (mask/, mask_visib/, scene_gt_info.json) follow under
+/// `pixels`: `opencv`, the pass at this project's pixel centres, itself; for the toolkit's
+/// convention a second pass through sampling_camera(), rendered into `storage` (its buffers
+/// reused, as LabelRenderer::render_into says) and returned.
+const RenderedFrame& bop_label_pass(const LabelRenderer& renderer, const Intrinsics& camera,
+                                    const std::vector<GtInstance>& instances,
+                                    const std::vector<ExtraInstance>& extras,
+                                    PixelConvention pixels, const RenderedFrame& opencv,
+                                    RenderedFrame& storage);
+
 }  // namespace rdpn

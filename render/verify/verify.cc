@@ -129,13 +129,10 @@ int64_t differing_pixels(const std::vector<cv::Mat>& a, const std::vector<cv::Ma
 /// and against the depth PNG (what `labels` compares with); the one the files follow is kept (the
 /// nearer one when neither is).
 void expect_bop_masks(const LabelRenderer& renderer, const VerifyOptions& o,
-                      const fs::path& depth_png, VerifyFrame& f) {
+                      VerifyFrame& f) {
   const Intrinsics& K = f.camera.intrinsics;
   RenderedFrame sampled;
-  if (o.bop_pixels != PixelConvention::kOpenCv) {
-    sampled = renderer.render(sampling_camera(K, o.bop_pixels), f.gt);
-  }
-  const RenderedFrame& bop = o.bop_pixels == PixelConvention::kOpenCv ? f.rendered : sampled;
+  const RenderedFrame& bop = bop_label_pass(renderer, K, f.gt, {}, o.bop_pixels, f.rendered, sampled);
   f.bop_amodal = bop.amodal;
   if (o.visibility == VisibilityMode::kPartition) {
     LabelImage reference;  // the instance map with what hides the GT objects (check 6a's)
@@ -153,10 +150,8 @@ void expect_bop_masks(const LabelRenderer& renderer, const VerifyOptions& o,
   f.visib_depth = "rendered depth";
   const int64_t rendered_differ = differing_pixels(f.bop_visib, f.mask_visib);
   if (rendered_differ == 0) return;
-  const std::vector<float> png_depth =
-      read_measured_depth(depth_png, f.camera.depth_scale, K.width, K.height);
   std::vector<cv::Mat> png_visib =
-      bop19_visible_masks(renderer, K, f.gt, bop, png_depth, o.visib_delta_mm, o.bop_pixels);
+      bop19_visible_masks(renderer, K, f.gt, bop, f.depth_png_mm, o.visib_delta_mm, o.bop_pixels);
   if (differing_pixels(png_visib, f.mask_visib) < rendered_differ) {
     f.bop_visib = std::move(png_visib);
     f.visib_depth = "depth PNG";
@@ -182,7 +177,9 @@ VerifyFrame DatasetVerifier::load_frame(int scene_id, int im_id) const {
   if (f.has_gt_info) f.gt_info = info->second;
   const int width = f.camera.intrinsics.width, height = f.camera.intrinsics.height;
   f.stored = read_label_exr(sc.paths.labels(im_id), width, height);
-  f.depth_png_mm = read_depth_mm(sc.paths.depth(im_id), f.camera.depth_scale, width, height);
+  // As bop_toolkit reads it (float32 arithmetic): what the bop19 rule of check 4a compares with.
+  f.depth_png_mm =
+      read_measured_depth(sc.paths.depth(im_id), f.camera.depth_scale, width, height);
   for (size_t g = 0; g < f.gt.size(); ++g) {
     f.mask.push_back(read_mask(sc.paths.mask(im_id, static_cast<int>(g)), width, height));
     f.mask_visib.push_back(
@@ -204,7 +201,7 @@ VerifyFrame DatasetVerifier::load_frame(int scene_id, int im_id) const {
       f.reference_instance[i] = 0;
     }
   }
-  expect_bop_masks(*renderer_, options_, sc.paths.depth(im_id), f);
+  expect_bop_masks(*renderer_, options_, f);
   std::vector<RayHit>().swap(f.rendered.hits);  // not needed by the checks: free 20 B a pixel
   return f;
 }

@@ -20,7 +20,7 @@ struct VerifyFrame {
   std::vector<GtInfo> gt_info;  // stored scene_gt_info.json entries (may be missing: empty)
   bool has_gt_info = false;
   LabelImage stored;                // labels/{im_id:06d}.exr
-  std::vector<float> depth_png_mm;  // depth/{im_id:06d}.png * depth_scale
+  std::vector<float> depth_png_mm;  // depth/{im_id:06d}.png * depth_scale in float32 (bop_toolkit)
   std::vector<cv::Mat> mask;        // mask/, CV_8U, one per instance
   std::vector<cv::Mat> mask_visib;  // mask_visib/, CV_8U, one per instance
   cv::Mat rgb;                      // rgb/ (BGR) when present, else empty

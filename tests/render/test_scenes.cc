@@ -93,4 +93,12 @@ SampledScene sample_flying_scene(const ObjectDb& db, const FlyingSceneOptions& o
   return scene;
 }
 
+GtInstance instance_at(int obj_id, double x, double y, double z) {
+  GtInstance g;
+  g.obj_id = obj_id;
+  g.cam_from_obj.R = Eigen::Matrix3d::Identity();
+  g.cam_from_obj.t_mm = Eigen::Vector3d(x, y, z);
+  return g;
+}
+
 }  // namespace rdpn::test

@@ -33,6 +33,9 @@ struct SampledScene {
   std::vector<GtInstance> ground_truth(int view) const;
 };
 
+/// Ground truth of object `obj_id` unrotated, at (x, y, z) mm in the camera frame.
+GtInstance instance_at(int obj_id, double x, double y, double z);
+
 /// Radius (mm) of a sphere around the bbox centre that contains every vertex of the model.
 double bounding_radius_mm(const ModelInfo& info);
 

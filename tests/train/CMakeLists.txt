@@ -30,6 +30,7 @@ add_executable(rdpn_train_tests
   training/optimizer_test.cc
   training/trainer_test.cc
   test_data.cc
+  ../render/test_shell.cc
 )
 target_compile_options(rdpn_train_tests PRIVATE ${RDPN_WARNINGS})
 target_compile_definitions(rdpn_train_tests PRIVATE

@@ -4,9 +4,9 @@
 //     data-parallel: --nproc N local workers, or torchrun's RANK, WORLD_SIZE, MASTER_ADDR, ...
 //   rdpn-train eval --checkpoint CKPT | --baseline SPLIT... --dataset DIR --split NAME
 //                   [--detections FILE [--all-detections]] [--models DIR]
-//                   [--metrics-models DIR] [--pose head|fit] [--icp] [--out DIR] ...
+//                   [--metrics-models DIR] [--pose head|fit|lsf] [--icp] [--out DIR] ...
 //   rdpn-train infer --checkpoint CKPT --rgb FILE --depth FILE --camera FILE --boxes FILE
-//                    [--depth-scale S] [--out DIR] [--pose head|fit] [--icp]
+//                    [--depth-scale S] [--out DIR] [--pose head|fit|lsf] [--icp]
 //   rdpn-train presets      parameter counts and FLOPs of the network presets
 // Errors (rdpn::Error) are printed as they are and give exit status 1.
 #include <CLI/CLI.hpp>
@@ -150,7 +150,8 @@ int run_presets() {
 void add_pose_options(CLI::App* app, std::string& pose, rdpn::train::DenseFitOptions& fit) {
   app->add_option("--pose", pose,
                   "head: the network's pose head (default); fit: RANSAC 3D-3D fit of the "
-                  "predicted object coordinates to the depth in the predicted mask");
+                  "predicted object coordinates to the depth in the predicted mask; lsf: the "
+                  "official RDPN code's pose, one least-squares fit over the mask > 0.5");
   app->add_flag("--icp", fit.icp,
                 "refine the pose by ICP of the model against the depth in the mask");
   app->add_option("--fit-inlier", fit.inlier_fraction,

@@ -1,7 +1,9 @@
 # The driller with the head phase (issue 18): 4000 head-phase steps of 32 samples on exact maps
-# at random rotations (about 12 minutes on two cores), then 2800 end-to-end steps of 8 (about 48
-# minutes) in which the head also keeps reading the batch's own corrupted exact maps
-# (head.exact_weight); camera xyz divided by the zoom ratio as the official loader does.
+# at random rotations among the frame's other instances with the structured-light depth (731 s
+# on two idle cores), then 4200 end-to-end steps of 8 (about 45 minutes) in which the head also
+# keeps reading the batch's own corrupted exact maps (head.exact_weight): the hour of issue 18's
+# target in all. Camera xyz divided by the zoom ratio as the official loader does. Every 400th
+# checkpoint is kept for the accuracy curve (scripts/accuracy_lmo.sh curve).
 # Otherwise as lmo_driller.yaml below:
 # Issue 7's one-object accuracy run: the LM-O driller (obj 8) alone, `cpu` preset (input 128,
 # ResNet-18, K = 32), trained from scratch on scenes of scenes/lmo_pbr.yaml rendered by
@@ -33,12 +35,13 @@ optim:
   warmup_steps: 100
   anneal_point: 0.72
 train:
-  steps: 2800
+  steps: 4200
   batch_size: 8
   seed: 1
   threads: 2
   loader_threads: 2
   prefetch: 4
   checkpoint_every: 200
+  keep_every: 400
   log_every: 10
   out: out/lmo/runs/driller_head

@@ -14,11 +14,20 @@ namespace rdpn::train {
 PoseSource parse_pose_source(const std::string& text, const std::string& where) {
   if (text == "head") return PoseSource::kHead;
   if (text == "fit") return PoseSource::kFit;
-  throw_input_error(where, "pose source", "head or fit", text);
+  if (text == "lsf") return PoseSource::kLeastSquares;
+  throw_input_error(where, "pose source", "head, fit or lsf", text);
 }
 
 std::string to_string(PoseSource source) {
-  return source == PoseSource::kFit ? "fit" : "head";
+  switch (source) {
+    case PoseSource::kFit:
+      return "fit";
+    case PoseSource::kLeastSquares:
+      return "lsf";
+    case PoseSource::kHead:
+      break;
+  }
+  return "head";
 }
 
 CropPrediction decode_crop(const NetOutput& out, int64_t b, const ObjectTable& table, int64_t row) {
@@ -139,6 +148,12 @@ Pose dense_pose(const Pose& head, const CropPrediction& prediction,
     for (const RansacFit& fit :
          fit_rigid_ransac(dense_pairs(prediction, observation.cam_xyz_m, threshold), ransac))
       candidates.push_back(fit.cam_from_obj);
+  }
+  if (options.source == PoseSource::kLeastSquares) {
+    constexpr double kOfficialMaskThreshold = 0.5;  // GDRN.py: mask_atten > 0.5
+    const std::optional<Pose> fit =
+        fit_rigid(dense_pairs(prediction, observation.cam_xyz_m, kOfficialMaskThreshold));
+    if (fit) candidates.push_back(*fit);
   }
   candidates.push_back(head);
   if (!options.icp) return candidates.front();  // the best fit, or the head when none

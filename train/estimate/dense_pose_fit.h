@@ -22,6 +22,11 @@ namespace rdpn::train {
 enum class PoseSource {
   kHead,  // the network's pose head (allocentric 6D rotation, SITE translation)
   kFit,   // RANSAC 3D-3D fit of the predicted object coordinates to the depth (head on failure)
+  // The official RDPN code's pose (RDPN6D GDRN.py forward(): TRANS_TYPE is set to "lsf" for
+  // every call, so its test poses are this one, not the pose head's): one least-squares rigid fit
+  // (Kabsch, reflection fixed) of anchor + residual to the depth's camera points over every pixel
+  // whose mask probability is over 0.5; no RANSAC, no relative threshold (head on failure).
+  kLeastSquares,
 };
 PoseSource parse_pose_source(const std::string& text, const std::string& where);
 std::string to_string(PoseSource source);

@@ -210,7 +210,7 @@ Pose NetworkEstimator::fit_to_depth(const RgbdImage& image, const PoseRequest& r
   model.diameter_mm = object.info.diameter_mm;
   // Only the maps the chosen steps read (dense_pose_fit.h).
   CropObservation observation;
-  if (fit.source == PoseSource::kFit)
+  if (fit.source != PoseSource::kHead)
     observation.cam_xyz_m = crop_camera_xyz(image.depth_mm, image.k, box, m);
   if (fit.icp) observation.cam_xyz_2m = crop_camera_xyz(image.depth_mm, image.k, box, 2 * m);
   if (fit.icp && fit.colour_tolerance > 0 && model.has_colours() && !image.bgr.empty() &&

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "render/models/object_db.h"
+#include "tests/render/test_shell.h"
 #include "tests/render/test_meshes.h"
 #include "tests/render/test_paths.h"
 
@@ -17,22 +18,10 @@ namespace rdpn {
 namespace {
 namespace fs = std::filesystem;
 
-struct Outcome {
-  int exit_code = -1;
-  std::string output;  // stdout and stderr
-};
+using Outcome = test::ShellOutcome;
 
 Outcome run(const std::string& arguments) {
-  const std::string command = test::render_binary().string() + " " + arguments + " 2>&1";
-  Outcome outcome;
-  FILE* pipe = ::popen(command.c_str(), "r");
-  std::array<char, 4096> buffer;
-  size_t n = 0;
-  while ((n = std::fread(buffer.data(), 1, buffer.size(), pipe)) > 0)
-    outcome.output.append(buffer.data(), n);
-  const int status = ::pclose(pipe);
-  outcome.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return outcome;
+  return test::run_shell(test::render_binary().string() + " " + arguments);
 }
 
 class Cli : public ::testing::Test {

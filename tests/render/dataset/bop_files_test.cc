@@ -26,6 +26,7 @@
 #include "render/verify/verify.h"
 #include "tests/render/test_meshes.h"
 #include "tests/render/test_paths.h"
+#include "tests/render/test_scenes.h"
 
 namespace rdpn {
 namespace {
@@ -33,13 +34,7 @@ namespace fs = std::filesystem;
 
 constexpr char kSplit[] = "train_pbr";
 
-GtInstance at(int obj_id, double x, double y, double z) {
-  GtInstance g;
-  g.obj_id = obj_id;
-  g.cam_from_obj.R = Eigen::Matrix3d::Identity();
-  g.cam_from_obj.t_mm = Eigen::Vector3d(x, y, z);
-  return g;
-}
+using test::instance_at;
 
 ImageCamera analytic_camera() {
   ImageCamera camera;
@@ -74,7 +69,7 @@ fs::path write_analytic_split(const fs::path& root, PixelConvention pixels) {
   FrameRecord frame;
   frame.im_id = 0;
   frame.camera = camera;
-  frame.gt = {at(1, 0, 0, 500), at(2, 0, 0, 510), at(3, 0, 0, 600)};
+  frame.gt = {instance_at(1, 0, 0, 500), instance_at(2, 0, 0, 510), instance_at(3, 0, 0, 600)};
   frame.rendered = renderer.render(camera.intrinsics, frame.gt, {}, extras);
   set_bop_visibility(renderer, extras, pixels, frame);
   writer.add_frame(frame);

@@ -25,10 +25,12 @@
 #include "render/raycast/label_renderer.h"
 #include "render/util/error.h"
 #include "render/util/json_io.h"
+#include "tests/render/test_shell.h"
 #include "tests/render/error_of.h"
 #include "tests/render/test_meshes.h"
 #include "tests/render/test_paths.h"
 #include "tests/render/test_process.h"
+#include "tests/render/test_scenes.h"
 
 namespace rdpn {
 namespace {
@@ -54,23 +56,10 @@ void write_new_image(const fs::path& file, const cv::Mat& image) {
 
 using test::read_tree;
 
-struct Outcome {
-  int exit_code = -1;
-  std::string output;
-};
+using Outcome = test::ShellOutcome;
 
 Outcome run_cli(const std::string& arguments) {
-  const std::string command = test::render_binary().string() + " " + arguments + " 2>&1";
-  Outcome outcome;
-  FILE* pipe = ::popen(command.c_str(), "r");
-  std::array<char, 4096> buffer;
-  size_t n = 0;
-  while ((n = std::fread(buffer.data(), 1, buffer.size(), pipe)) > 0) {
-    outcome.output.append(buffer.data(), n);
-  }
-  const int status = ::pclose(pipe);
-  outcome.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return outcome;
+  return test::run_shell(test::render_binary().string() + " " + arguments);
 }
 
 using test::error_of;
@@ -85,13 +74,7 @@ bool labels_equal(const LabelImage& a, const LabelImage& b) {
          same(a.res_y, b.res_y) && same(a.res_z, b.res_z);
 }
 
-GtInstance at(int obj_id, double x, double y, double z) {
-  GtInstance g;
-  g.obj_id = obj_id;
-  g.cam_from_obj.R = Eigen::Matrix3d::Identity();
-  g.cam_from_obj.t_mm = Eigen::Vector3d(x, y, z);
-  return g;
-}
+using test::instance_at;
 
 // --- a split written by `rdpn-render scenes` -----------------------------------------------
 
@@ -361,7 +344,7 @@ float measured_at(int v) {
 
 TEST_F(LabelsHandMade, Bop19VisibilityWithMeasuredDepth) {
   write_dataset_camera();
-  write_split({{0, {at(1, 0, 0, 500), at(2, 0, 0, 520)}}}, {camera_});
+  write_split({{0, {instance_at(1, 0, 0, 500), instance_at(2, 0, 0, 520)}}}, {camera_});
   std::vector<float> measured(64 * 48);
   for (int v = 0; v < 48; ++v) {
     for (int u = 0; u < 64; ++u) measured[v * 64 + u] = measured_at(v);
@@ -447,7 +430,7 @@ TEST_F(LabelsHandMade, JpgRgbNoDepthAndPerImageCameras) {
   wide.fx = wide.fy = 40;
   shifted.cx = 28.5;
   const SceneGt gt = {
-      {0, {at(3, 0, 0, 400), at(1, 40, 0, 600)}}, {4, {at(3, 30, 10, 450)}}, {7, {}}};
+      {0, {instance_at(3, 0, 0, 400), instance_at(1, 40, 0, 600)}}, {4, {instance_at(3, 30, 10, 450)}}, {7, {}}};
   write_split(gt, {camera_, wide, shifted});
   const cv::Mat rgb(48, 64, CV_8UC3, cv::Scalar(30, 90, 150));
   for (int im_id : {0, 4, 7}) write_new_image(scene_.rgb(im_id, ".jpg"), rgb);
@@ -484,7 +467,7 @@ TEST_F(LabelsHandMade, JpgRgbNoDepthAndPerImageCameras) {
 
 TEST_F(LabelsHandMade, Bop19ByDefaultAndThePartitionOnRequest) {
   write_dataset_camera();
-  const SceneGt gt = {{0, {at(1, 0, 0, 500), at(2, 0, 0, 510)}}};
+  const SceneGt gt = {{0, {instance_at(1, 0, 0, 500), instance_at(2, 0, 0, 510)}}};
   write_split(gt, {camera_});
   const ObjectDb db = ObjectDb::load(dir_ / "data" / "models");
   const LabelRenderer renderer(db);
@@ -506,7 +489,7 @@ TEST_F(LabelsHandMade, Bop19ByDefaultAndThePartitionOnRequest) {
 
 TEST_F(LabelsHandMade, ClearErrors) {
   write_dataset_camera();
-  write_split({{0, {at(1, 0, 0, 500)}}, {1, {at(2, 0, 0, 520)}}}, {camera_});
+  write_split({{0, {instance_at(1, 0, 0, 500)}}, {1, {instance_at(2, 0, 0, 520)}}}, {camera_});
 
   std::string message = error_of([&] {
     LabelsDatasetOptions missing = options();
@@ -517,7 +500,7 @@ TEST_F(LabelsHandMade, ClearErrors) {
 
   // Unknown obj_id: names the file, image, instance, the id and the ids there are.
   write_scene_gt(scene_.scene_gt(),
-                 {{0, {at(1, 0, 0, 500)}}, {1, {at(1, 0, 0, 500), at(9, 0, 0, 500)}}});
+                 {{0, {instance_at(1, 0, 0, 500)}}, {1, {instance_at(1, 0, 0, 500), instance_at(9, 0, 0, 500)}}});
   message = error_of([&] { DatasetLabeler{options()}; });
   for (const char* part : {"scene_gt.json", "im_id 1", "instance 1", "obj_id", "9", "1, 2, 3"}) {
     EXPECT_NE(message.find(part), std::string::npos) << part << ": " << message;
@@ -527,8 +510,8 @@ TEST_F(LabelsHandMade, ClearErrors) {
   EXPECT_NE(cli.output.find("obj_id"), std::string::npos) << cli.output;
 
   // An im_id without camera.
-  write_split({{0, {at(1, 0, 0, 500)}}}, {camera_});
-  write_scene_gt(scene_.scene_gt(), {{0, {at(1, 0, 0, 500)}}, {5, {at(1, 0, 0, 500)}}});
+  write_split({{0, {instance_at(1, 0, 0, 500)}}}, {camera_});
+  write_scene_gt(scene_.scene_gt(), {{0, {instance_at(1, 0, 0, 500)}}, {5, {instance_at(1, 0, 0, 500)}}});
   message = error_of([&] { DatasetLabeler{options()}; });
   EXPECT_NE(message.find("scene_camera.json"), std::string::npos) << message;
   EXPECT_NE(message.find("im_id 5"), std::string::npos) << message;
@@ -540,7 +523,7 @@ TEST_F(LabelsHandMade, ClearErrors) {
   EXPECT_NE(message.find("no such file"), std::string::npos) << message;
 
   // No image size: no rgb/, gray/, depth/ image and no camera.json.
-  write_split({{0, {at(1, 0, 0, 500)}}}, {camera_});
+  write_split({{0, {instance_at(1, 0, 0, 500)}}}, {camera_});
   fs::remove(dir_ / "data" / "camera.json");
   message = error_of([&] { DatasetLabeler{options()}; });
   EXPECT_NE(message.find("camera.json"), std::string::npos) << message;
@@ -574,8 +557,8 @@ TEST(LabelsGtInfo, EqualsComputeGtInfoAndVisibleMasks) {
   const LabelRenderer renderer(db);
   Intrinsics camera = Intrinsics::lmo();
   // Overlapping, and one instance partly outside the image.
-  std::vector<GtInstance> gt = {at(1, 0, 0, 600), at(2, 20, 10, 650), at(1, -390, 0, 700),
-                                at(2, 0, 0, 400)};
+  std::vector<GtInstance> gt = {instance_at(1, 0, 0, 600), instance_at(2, 20, 10, 650), instance_at(1, -390, 0, 700),
+                                instance_at(2, 0, 0, 400)};
   gt[0].cam_from_obj.R = Eigen::AngleAxisd(0.6, Eigen::Vector3d(1, 2, 3).normalized()).matrix();
   const RenderedFrame frame = renderer.render(camera, gt);
   const std::vector<cv::Mat> expected_masks = visible_masks(frame.labels, 4);

@@ -121,5 +121,59 @@ TEST(DensePose, RelativeMaskThresholdFitsAnUnsureMask) {
   EXPECT_LT((relative.t_mm - scene.gt.t_mm).norm(), 2.0);
 }
 
+// The official code's pose (--pose lsf): one least-squares fit over the mask > 0.5. Exact
+// correspondences give the pose; pixels under 0.5 are left out (their coordinates are wrong here,
+// and the pose stays exact); a fifth of the masked pixels wrong moves the least-squares pose where
+// the RANSAC fit keeps it; no pixel over 0.5 leaves the head's pose.
+TEST(DensePose, LeastSquaresFitIsExactOnExactPairsAndMovedByOutliersRansacIgnores) {
+  constexpr int m = 32;
+  Pose gt, head;
+  gt.R = Eigen::AngleAxisd(0.7, Eigen::Vector3d(-0.2, 0.5, 0.8).normalized()).toRotationMatrix();
+  gt.t_mm = {-20, 15, 700};
+  head.t_mm = {0, 0, 900};
+  const std::vector<Eigen::Vector3d> surface = two_box_surface(m * m, 11);
+  CropPrediction prediction;
+  prediction.mask_prob = cv::Mat(m, m, CV_32F, cv::Scalar(0.9));
+  prediction.obj_xyz_mm = cv::Mat(m, m, CV_32FC3);
+  CropObservation observation;
+  observation.cam_xyz_m = cv::Mat(m, m, CV_32FC3);
+  for (int i = 0; i < m * m; ++i) {
+    const Eigen::Vector3d cam = gt.apply(surface[i]);
+    prediction.obj_xyz_mm.at<cv::Vec3f>(i / m, i % m) =
+        cv::Vec3f(float(surface[i].x()), float(surface[i].y()), float(surface[i].z()));
+    observation.cam_xyz_m.at<cv::Vec3f>(i / m, i % m) =
+        cv::Vec3f(float(cam.x()), float(cam.y()), float(cam.z()));
+  }
+  FitModel model;
+  model.diameter_mm = 150;
+  DenseFitOptions options;
+  options.source = PoseSource::kLeastSquares;
+  const auto errors = [&](const Pose& p) {
+    return std::make_pair(metrics::rotation_error_deg(p.R, gt.R), (p.t_mm - gt.t_mm).norm());
+  };
+  const auto [re_exact, te_exact] = errors(dense_pose(head, prediction, observation, model, options));
+  EXPECT_LT(re_exact, 0.01);
+  EXPECT_LT(te_exact, 0.01);
+
+  // Every fifth pixel's coordinates 80 mm off: under the mask threshold they change nothing ...
+  for (int i = 0; i < m * m; i += 5) {
+    prediction.obj_xyz_mm.at<cv::Vec3f>(i / m, i % m) += cv::Vec3f(80, -60, 40);
+    prediction.mask_prob.at<float>(i / m, i % m) = 0.4f;
+  }
+  EXPECT_LT(errors(dense_pose(head, prediction, observation, model, options)).second, 0.01);
+  // ... over it they move the least-squares pose, and RANSAC still finds the true one.
+  for (int i = 0; i < m * m; i += 5) prediction.mask_prob.at<float>(i / m, i % m) = 0.6f;
+  EXPECT_GT(errors(dense_pose(head, prediction, observation, model, options)).second, 5.0);
+  options.source = PoseSource::kFit;
+  EXPECT_LT(errors(dense_pose(head, prediction, observation, model, options)).second, 1.0);
+
+  // No pixel over 0.5: the head's pose.
+  options.source = PoseSource::kLeastSquares;
+  prediction.mask_prob.setTo(0.3);
+  const Pose fallback = dense_pose(head, prediction, observation, model, options);
+  EXPECT_EQ(fallback.t_mm, head.t_mm);
+  EXPECT_EQ(to_string(parse_pose_source("lsf", "test")), "lsf");
+}
+
 }  // namespace
 }  // namespace rdpn::train

@@ -18,6 +18,7 @@
 #include <vector>
 
 #include "render/util/error.h"
+#include "tests/render/test_shell.h"
 #include "tests/train/test_data.h"
 #include "train/model/net.h"
 #include "train/training/checkpoint.h"
@@ -101,22 +102,10 @@ TEST(DataParallel, AveragesAreTheSameBitsOnEveryRankAndDifferencesAreSeen) {
   EXPECT_TRUE(grad_zero_filled[0] && grad_zero_filled[1]);
 }
 
-struct Outcome {
-  int exit_code = -1;
-  std::string output;
-};
+using Outcome = rdpn::test::ShellOutcome;
 
-/// Runs `command` through the shell with stderr merged into stdout.
 Outcome shell(const std::string& command) {
-  Outcome outcome;
-  FILE* pipe = ::popen((command + " 2>&1").c_str(), "r");
-  std::array<char, 512> buffer;
-  size_t n = 0;
-  while ((n = std::fread(buffer.data(), 1, buffer.size(), pipe)) > 0)
-    outcome.output.append(buffer.data(), n);
-  const int status = ::pclose(pipe);
-  outcome.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return outcome;
+  return rdpn::test::run_shell(command);
 }
 
 /// The tiny configuration written to DIR/tiny.yaml (run folder DIR/run), `steps` updates.

@@ -10,6 +10,7 @@
 
 #include "render/util/error.h"
 #include "render/util/random.h"
+#include "tests/render/test_shell.h"
 #include "tests/train/test_data.h"
 #include "train/training/checkpoint.h"
 #include "train/training/config.h"
@@ -325,16 +326,10 @@ TEST(Config, UnknownKeysAndBadValuesAreErrorsNamingTheKey) {
 TEST(Cli, BadConfigExitsNonZeroNamingFileAndKey) {
   const fs::path dir = test::fresh_dir();
   std::ofstream(dir / "bad.yaml") << "train: {stepz: 3}\n";
-  const std::string command =
-      std::string(RDPN_TRAIN_BINARY) + " fit --config " + (dir / "bad.yaml").string() + " 2>&1";
-  FILE* pipe = ::popen(command.c_str(), "r");
-  std::string output;
-  std::array<char, 512> buffer;
-  size_t n = 0;
-  while ((n = std::fread(buffer.data(), 1, buffer.size(), pipe)) > 0)
-    output.append(buffer.data(), n);
-  const int status = ::pclose(pipe);
-  EXPECT_EQ(WEXITSTATUS(status), 2) << "bad input exits with 2 (render/util/error.h)";
+  const rdpn::test::ShellOutcome outcome = rdpn::test::run_shell(
+      std::string(RDPN_TRAIN_BINARY) + " fit --config " + (dir / "bad.yaml").string());
+  const std::string& output = outcome.output;
+  EXPECT_EQ(outcome.exit_code, 2) << "bad input exits with 2 (render/util/error.h)";
   EXPECT_NE(output.find("bad.yaml"), std::string::npos) << output;
   EXPECT_NE(output.find("train.stepz"), std::string::npos) << output;
 }

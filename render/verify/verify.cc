@@ -128,11 +128,11 @@ int64_t differing_pixels(const std::vector<cv::Mat>& a, const std::vector<cv::Ma
 /// image was rendered with (the label file's, as its PNG reads back: what `scenes` compares with)
 /// and against the depth PNG (what `labels` compares with); the one the files follow is kept (the
 /// nearer one when neither is).
-void expect_bop_masks(const LabelRenderer& renderer, const VerifyOptions& o,
-                      VerifyFrame& f) {
+void expect_bop_masks(const LabelRenderer& renderer, const VerifyOptions& o, VerifyFrame& f) {
   const Intrinsics& K = f.camera.intrinsics;
   RenderedFrame sampled;
-  const RenderedFrame& bop = bop_label_pass(renderer, K, f.gt, {}, o.bop_pixels, f.rendered, sampled);
+  const RenderedFrame& bop =
+      bop_label_pass(renderer, K, f.gt, {}, o.bop_pixels, f.rendered, sampled);
   f.bop_amodal = bop.amodal;
   if (o.visibility == VisibilityMode::kPartition) {
     LabelImage reference;  // the instance map with what hides the GT objects (check 6a's)
@@ -178,8 +178,7 @@ VerifyFrame DatasetVerifier::load_frame(int scene_id, int im_id) const {
   const int width = f.camera.intrinsics.width, height = f.camera.intrinsics.height;
   f.stored = read_label_exr(sc.paths.labels(im_id), width, height);
   // As bop_toolkit reads it (float32 arithmetic): what the bop19 rule of check 4a compares with.
-  f.depth_png_mm =
-      read_measured_depth(sc.paths.depth(im_id), f.camera.depth_scale, width, height);
+  f.depth_png_mm = read_measured_depth(sc.paths.depth(im_id), f.camera.depth_scale, width, height);
   for (size_t g = 0; g < f.gt.size(); ++g) {
     f.mask.push_back(read_mask(sc.paths.mask(im_id, static_cast<int>(g)), width, height));
     f.mask_visib.push_back(

@@ -10,9 +10,9 @@
 #include <vector>
 
 #include "render/models/object_db.h"
-#include "tests/render/test_shell.h"
 #include "tests/render/test_meshes.h"
 #include "tests/render/test_paths.h"
+#include "tests/render/test_shell.h"
 
 namespace rdpn {
 namespace {

@@ -25,12 +25,12 @@
 #include "render/raycast/label_renderer.h"
 #include "render/util/error.h"
 #include "render/util/json_io.h"
-#include "tests/render/test_shell.h"
 #include "tests/render/error_of.h"
 #include "tests/render/test_meshes.h"
 #include "tests/render/test_paths.h"
 #include "tests/render/test_process.h"
 #include "tests/render/test_scenes.h"
+#include "tests/render/test_shell.h"
 
 namespace rdpn {
 namespace {
@@ -429,8 +429,9 @@ TEST_F(LabelsHandMade, JpgRgbNoDepthAndPerImageCameras) {
   Intrinsics wide = camera_, shifted = camera_;
   wide.fx = wide.fy = 40;
   shifted.cx = 28.5;
-  const SceneGt gt = {
-      {0, {instance_at(3, 0, 0, 400), instance_at(1, 40, 0, 600)}}, {4, {instance_at(3, 30, 10, 450)}}, {7, {}}};
+  const SceneGt gt = {{0, {instance_at(3, 0, 0, 400), instance_at(1, 40, 0, 600)}},
+                      {4, {instance_at(3, 30, 10, 450)}},
+                      {7, {}}};
   write_split(gt, {camera_, wide, shifted});
   const cv::Mat rgb(48, 64, CV_8UC3, cv::Scalar(30, 90, 150));
   for (int im_id : {0, 4, 7}) write_new_image(scene_.rgb(im_id, ".jpg"), rgb);
@@ -499,8 +500,8 @@ TEST_F(LabelsHandMade, ClearErrors) {
   EXPECT_NE(message.find("no_such_split"), std::string::npos) << message;
 
   // Unknown obj_id: names the file, image, instance, the id and the ids there are.
-  write_scene_gt(scene_.scene_gt(),
-                 {{0, {instance_at(1, 0, 0, 500)}}, {1, {instance_at(1, 0, 0, 500), instance_at(9, 0, 0, 500)}}});
+  write_scene_gt(scene_.scene_gt(), {{0, {instance_at(1, 0, 0, 500)}},
+                                     {1, {instance_at(1, 0, 0, 500), instance_at(9, 0, 0, 500)}}});
   message = error_of([&] { DatasetLabeler{options()}; });
   for (const char* part : {"scene_gt.json", "im_id 1", "instance 1", "obj_id", "9", "1, 2, 3"}) {
     EXPECT_NE(message.find(part), std::string::npos) << part << ": " << message;
@@ -511,7 +512,8 @@ TEST_F(LabelsHandMade, ClearErrors) {
 
   // An im_id without camera.
   write_split({{0, {instance_at(1, 0, 0, 500)}}}, {camera_});
-  write_scene_gt(scene_.scene_gt(), {{0, {instance_at(1, 0, 0, 500)}}, {5, {instance_at(1, 0, 0, 500)}}});
+  write_scene_gt(scene_.scene_gt(),
+                 {{0, {instance_at(1, 0, 0, 500)}}, {5, {instance_at(1, 0, 0, 500)}}});
   message = error_of([&] { DatasetLabeler{options()}; });
   EXPECT_NE(message.find("scene_camera.json"), std::string::npos) << message;
   EXPECT_NE(message.find("im_id 5"), std::string::npos) << message;
@@ -557,8 +559,8 @@ TEST(LabelsGtInfo, EqualsComputeGtInfoAndVisibleMasks) {
   const LabelRenderer renderer(db);
   Intrinsics camera = Intrinsics::lmo();
   // Overlapping, and one instance partly outside the image.
-  std::vector<GtInstance> gt = {instance_at(1, 0, 0, 600), instance_at(2, 20, 10, 650), instance_at(1, -390, 0, 700),
-                                instance_at(2, 0, 0, 400)};
+  std::vector<GtInstance> gt = {instance_at(1, 0, 0, 600), instance_at(2, 20, 10, 650),
+                                instance_at(1, -390, 0, 700), instance_at(2, 0, 0, 400)};
   gt[0].cam_from_obj.R = Eigen::AngleAxisd(0.6, Eigen::Vector3d(1, 2, 3).normalized()).matrix();
   const RenderedFrame frame = renderer.render(camera, gt);
   const std::vector<cv::Mat> expected_masks = visible_masks(frame.labels, 4);

@@ -151,7 +151,8 @@ TEST(DensePose, LeastSquaresFitIsExactOnExactPairsAndMovedByOutliersRansacIgnore
   const auto errors = [&](const Pose& p) {
     return std::make_pair(metrics::rotation_error_deg(p.R, gt.R), (p.t_mm - gt.t_mm).norm());
   };
-  const auto [re_exact, te_exact] = errors(dense_pose(head, prediction, observation, model, options));
+  const auto [re_exact, te_exact] =
+      errors(dense_pose(head, prediction, observation, model, options));
   EXPECT_LT(re_exact, 0.01);
   EXPECT_LT(te_exact, 0.01);
 

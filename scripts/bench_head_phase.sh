@@ -9,6 +9,7 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 BUILD_DIR="${RDPN_BUILD_DIR:-build}"
+if [[ -z "${RDPN_NO_SETUP:-}" ]]; then bash scripts/setup.sh >/dev/null; fi
 CONFIG="${1:-train/configs/lmo_driller_head.yaml}"
 STEPS="${2:-300}"
 ROUNDS="${3:-2}"

@@ -358,6 +358,13 @@ cv::Mat decode_image(const fs::path& file, const std::string& bytes) {
   std::string problem;
   const auto* data = reinterpret_cast<const uint8_t*>(bytes.data());
   if (decode_gray_png(data, bytes.size(), png, &problem)) return gray_png_to_mat(png);
+  // OpenCV gives any buffer with "DICM" at byte 128 (a DICOM preamble) to GDCM, whatever its first
+  // bytes say, and GDCM 3.0 aborts (an assert) on some of them: no image read here is DICOM.
+  constexpr size_t kDicomMagicAt = 128;
+  if (bytes.size() >= kDicomMagicAt + 4 && bytes.compare(kDicomMagicAt, 4, "DICM") == 0) {
+    throw_input_error(file.string(), "", "a PNG, JPEG or another image OpenCV decodes",
+                      "a DICOM file (\"DICM\" at byte 128)");
+  }
   cv::Mat image;
   try {
     const cv::Mat buffer(1, static_cast<int>(bytes.size()), CV_8UC1,

@@ -169,6 +169,13 @@ TEST(ImageIoErrors, ReadMissingOrUndecodable) {
   EXPECT_TRUE(contains(message, "decode")) << message;
   test::write_text(dir / "empty.png", "");
   EXPECT_THROW(read_image(dir / "empty.png"), Error);
+  // A PNG's first bytes with "DICM" at byte 128: OpenCV would hand it to GDCM, which aborts on
+  // such files (fuzz_png; corpus png/gdcm_dicm_abort_crash.png); it is an error naming the file.
+  std::string dicom = "\x89PNG\r\n\x1a\n" + std::string(120, '\0') + "DICM" + std::string(16, '\0');
+  test::write_text(dir / "dicom.png", dicom);
+  message = test::error_of([&] { read_image(dir / "dicom.png"); });
+  EXPECT_TRUE(contains(message, (dir / "dicom.png").string())) << message;
+  EXPECT_TRUE(contains(message, "DICOM")) << message;
 }
 
 TEST(ImageIoErrors, UnwritableFolderLeavesNothing) {

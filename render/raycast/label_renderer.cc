@@ -93,6 +93,15 @@ std::vector<MeshInstance> LabelRenderer::mesh_instances(
   return meshes;
 }
 
+Intrinsics window_camera(const Intrinsics& camera, const PixelRect& rect) {
+  Intrinsics window = camera;
+  window.cx -= rect.u0;
+  window.cy -= rect.v0;
+  window.width = rect.width();
+  window.height = rect.height();
+  return window;
+}
+
 PixelRect bop_canvas(const Intrinsics& camera) {
   return {-camera.width, -camera.height, 2 * camera.width, 2 * camera.height};
 }

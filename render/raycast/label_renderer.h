@@ -91,6 +91,9 @@ class LabelRenderer {
                               const std::vector<ExtraInstance>& extras) const;
 
   const ObjectDb& db() const { return db_; }
+  /// The bounding box of object `obj_id`'s mesh vertices (min_mm, size_mm; what the pass bounds
+  /// its rays with), whatever models_info.json says.
+  const ModelInfo& mesh_box_of(int obj_id) const { return mesh_box_of_obj_.at(obj_id); }
   const RayCaster& caster() const { return caster_; }
   /// Scene instances of a frame: ground truth first, then extras (caster mesh handles).
   std::vector<MeshInstance> mesh_instances(const std::vector<GtInstance>& instances,
@@ -108,6 +111,10 @@ class LabelRenderer {
   std::vector<TriangleMesh> extra_meshes_;    // by extra handle
   std::vector<int> caster_mesh_of_extra_;     // extra handle -> caster mesh handle
 };
+
+/// The camera of the window `rect` of `camera`'s image: the same rays, window pixel (0, 0) being
+/// image pixel (rect.u0, rect.v0) (the principal point shifts with the window).
+Intrinsics window_camera(const Intrinsics& camera, const PixelRect& rect);
 
 /// Canvas rectangle of bop_toolkit's calc_gt_info: [-W, 2W) x [-H, 2H).
 PixelRect bop_canvas(const Intrinsics& camera);

@@ -66,22 +66,14 @@ cv::Mat warp(const cv::Mat& image, const Eigen::Matrix3d& affine, int n, int fla
 }
 }  // namespace
 
-cv::Mat warp_bilinear(const cv::Mat& image, const Eigen::Matrix3d& affine, int n) {
-  return warp(image, affine, n, cv::INTER_LINEAR, cv::Point(0, 0));
-}
-
-cv::Mat warp_nearest(const cv::Mat& image, const Eigen::Matrix3d& affine, int n) {
-  return warp(image, affine, n, cv::INTER_NEAREST, cv::Point(0, 0));
-}
-
-cv::Mat warp_bilinear(const cv::Mat& window, const Eigen::Matrix3d& affine, int n,
+cv::Mat warp_bilinear(const cv::Mat& image, const Eigen::Matrix3d& affine, int n,
                       const cv::Point& origin) {
-  return warp(window, affine, n, cv::INTER_LINEAR, origin);
+  return warp(image, affine, n, cv::INTER_LINEAR, origin);
 }
 
-cv::Mat warp_nearest(const cv::Mat& window, const Eigen::Matrix3d& affine, int n,
+cv::Mat warp_nearest(const cv::Mat& image, const Eigen::Matrix3d& affine, int n,
                      const cv::Point& origin) {
-  return warp(window, affine, n, cv::INTER_NEAREST, origin);
+  return warp(image, affine, n, cv::INTER_NEAREST, origin);
 }
 
 cv::Mat back_project_depth(const cv::Mat& depth_mm, const Intrinsics& k) {

@@ -41,18 +41,16 @@ Eigen::Matrix3d crop_affine(const CropBox& box, int n);
 /// K_crop = A K as intrinsics of the n x n crop.
 Intrinsics crop_intrinsics(const Intrinsics& k_org, const Eigen::Matrix3d& affine, int n);
 
-/// Warps a colour image (any type) to the n x n crop, bilinear, constant 0 outside.
-cv::Mat warp_bilinear(const cv::Mat& image, const Eigen::Matrix3d& affine, int n);
+/// Warps a colour image (any type) to the n x n crop, bilinear, constant 0 outside. `image` may
+/// be a window of the whole image whose pixel (0, 0) is image pixel `origin` (integers; `affine`
+/// still maps whole-image coordinates): wherever the crop reads pixels inside the window, the
+/// result is bit-identical to the warp of the whole image.
+cv::Mat warp_bilinear(const cv::Mat& image, const Eigen::Matrix3d& affine, int n,
+                      const cv::Point& origin = {0, 0});
 /// Warps a label or depth image to the n x n crop with nearest neighbour (never blends across
-/// depth edges or between labels), 0 outside.
-cv::Mat warp_nearest(const cv::Mat& image, const Eigen::Matrix3d& affine, int n);
-/// The same crops of a window of the image: `window`'s pixel (0, 0) is image pixel `origin`
-/// (integers), `affine` maps image coordinates as above. Wherever the crop reads pixels inside
-/// the window, the result is bit-identical to the warp of the whole image.
-cv::Mat warp_bilinear(const cv::Mat& window, const Eigen::Matrix3d& affine, int n,
-                      const cv::Point& origin);
-cv::Mat warp_nearest(const cv::Mat& window, const Eigen::Matrix3d& affine, int n,
-                     const cv::Point& origin);
+/// depth edges or between labels), 0 outside; `origin` as above.
+cv::Mat warp_nearest(const cv::Mat& image, const Eigen::Matrix3d& affine, int n,
+                     const cv::Point& origin = {0, 0});
 
 /// Camera xyz map (CV_32FC3, mm) of a crop's depth (CV_32F, mm, 0 = none): pixel (u, v) at depth
 /// d goes to d K^-1 (u, v, 1) with the given intrinsics; 0 where depth is 0.

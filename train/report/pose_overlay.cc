@@ -74,11 +74,7 @@ cv::Mat render_silhouette(const LabelRenderer& renderer, int obj_id, const Pose&
   // cropped to it (same rays: the principal point shifts with the crop).
   const PixelRect rect = projected_box(k, model.info, cam_from_obj, {0, 0, k.width, k.height});
   if (rect.empty()) return mask;
-  Intrinsics crop = k;
-  crop.cx -= rect.u0;
-  crop.cy -= rect.v0;
-  crop.width = rect.width();
-  crop.height = rect.height();
+  const Intrinsics crop = window_camera(k, rect);
   GtInstance instance;
   instance.obj_id = obj_id;
   instance.cam_from_obj = cam_from_obj;

@@ -40,11 +40,8 @@ cv::Mat depth_with_noise_around(const LabelImage& labels, const Intrinsics& k,
       cv::Rect(visible.x - kNoiseMargin, visible.y - kNoiseMargin, visible.width + 2 * kNoiseMargin,
                visible.height + 2 * kNoiseMargin) &
       cv::Rect(0, 0, labels.width, labels.height);
-  Intrinsics sub = k;  // the same camera, its image cut to the region
-  sub.cx -= roi.x;
-  sub.cy -= roi.y;
-  sub.width = roi.width;
-  sub.height = roi.height;
+  // The same camera, its image cut to the region.
+  const Intrinsics sub = window_camera(k, {roi.x, roi.y, roi.x + roi.width, roi.y + roi.height});
   const cv::Mat region = depth(roi).clone();
   const std::vector<float> clean(region.begin<float>(), region.end<float>());
   const std::vector<float> noisy = apply_depth_noise(clean, cv::Mat(), sub, model, seed);
@@ -54,28 +51,19 @@ cv::Mat depth_with_noise_around(const LabelImage& labels, const Intrinsics& k,
 
 // `rect` grown outward to multiples of 4 and clipped to `image`: the tracer's 4 x 4 packets of
 // such a window hold the rays they hold in the whole image, so its hits are the whole image's.
+// `image` starts at (0, 0).
 PixelRect packet_aligned(const PixelRect& rect, const PixelRect& image) {
-  PixelRect r;
-  r.u0 = std::max(image.u0, rect.u0 - ((rect.u0 % 4) + 4) % 4);
-  r.v0 = std::max(image.v0, rect.v0 - ((rect.v0 % 4) + 4) % 4);
-  r.u1 = std::min(image.u1, rect.u1 + ((4 - rect.u1 % 4) % 4 + 4) % 4);
-  r.v1 = std::min(image.v1, rect.v1 + ((4 - rect.v1 % 4) % 4 + 4) % 4);
+  PixelRect r{std::max(rect.u0, 0), std::max(rect.v0, 0), std::min(rect.u1, image.u1),
+              std::min(rect.v1, image.v1)};
+  r.u0 -= r.u0 % 4;
+  r.v0 -= r.v0 % 4;
+  r.u1 = std::min(image.u1, (r.u1 + 3) / 4 * 4);
+  r.v1 = std::min(image.v1, (r.v1 + 3) / 4 * 4);
   return r;
 }
 
 PixelRect unite(const PixelRect& a, const PixelRect& b) {
   return {std::min(a.u0, b.u0), std::min(a.v0, b.v0), std::max(a.u1, b.u1), std::max(a.v1, b.v1)};
-}
-
-// The camera of the window `rect` of `k`'s image (pixel (0, 0) of the window is image pixel
-// (rect.u0, rect.v0)).
-Intrinsics window_camera(const Intrinsics& k, const PixelRect& rect) {
-  Intrinsics w = k;
-  w.cx -= rect.u0;
-  w.cy -= rect.v0;
-  w.width = rect.width();
-  w.height = rect.height();
-  return w;
 }
 
 // The pixels a crop's warps read (nearest and bilinear, at any output size), with a margin.
@@ -258,16 +246,9 @@ void Dataset::enable_random_poses(const RandomPoseOptions& options) {
   if (!renderer_) renderer_ = std::make_unique<LabelRenderer>(db_);
   for (const auto& [id, object] : db_.objects()) {
     double radius = 0;
-    Eigen::Vector3d lo = Eigen::Vector3d::Constant(1e30), hi = -lo;
-    for (const auto& v : object.mesh.vertices_mm) {
-      const Eigen::Vector3d p = v.cast<double>();
-      radius = std::max(radius, p.norm());
-      lo = lo.cwiseMin(p);
-      hi = hi.cwiseMax(p);
-    }
+    for (const auto& v : object.mesh.vertices_mm)
+      radius = std::max(radius, static_cast<double>(v.norm()));
     bounding_radius_mm_[id] = radius;
-    mesh_box_[id].min_mm = lo;
-    mesh_box_[id].size_mm = hi - lo;
   }
 }
 
@@ -341,11 +322,12 @@ Sample Dataset::random_pose_sample(size_t index, const SampleOptions& options, R
     instance.cam_from_obj.t_mm *= rng.uniform(0.8, 1.25);
     frame.gt = random_pose_instances(originals, ref.gt_index, instance, frame.k);
     // The visible box: the whole image, or the window where the object can be.
-    const PixelRect first = random_poses_.crop_window
-                                ? packet_aligned(projected_box(frame.k, mesh_box_.at(ref.obj_id),
-                                                               instance.cam_from_obj, image),
-                                                 image)
-                                : image;
+    const PixelRect first =
+        random_poses_.crop_window
+            ? packet_aligned(projected_box(frame.k, renderer_->mesh_box_of(ref.obj_id),
+                                           instance.cam_from_obj, image),
+                             image)
+            : image;
     LabelImage labels = first.empty() ? LabelImage() : render_window(frame.k, frame.gt, first);
     const cv::Rect r = visible_box(labels, target + 1, first);
     if (r.empty() && attempt < 8) continue;

@@ -96,7 +96,6 @@ class Dataset {
   DataConfig data_;
   RandomPoseOptions random_poses_;
   std::map<int, double> bounding_radius_mm_;  // of every model about its origin (random poses)
-  std::map<int, ModelInfo> mesh_box_;         // of every model's vertices (random poses)
   ObjectDb db_;
   ObjectTable table_;
   std::map<std::pair<int, int>, Scene> scenes_;  // (split, scene_id)

@@ -21,6 +21,7 @@ struct LabelsArgs {
   std::string visibility = "bop19";
   std::string pixels = "opencv";
   int threads = 0;
+  int label_version = static_cast<int>(kDefaultLabelFormat);
 };
 
 }  // namespace
@@ -54,12 +55,19 @@ Command add_labels_command(CLI::App& app) {
                    "bop19 tolerance, mm: visible where d_model - d_measured <= delta")
       ->capture_default_str();
   command->add_flag("--overwrite", l.overwrite, "Replace existing label files of the split");
+  command
+      ->add_option("--label-version", args->label_version,
+                   "labels/*.exr version: 2 (compact: residuals derived from obj and the "
+                   "anchors, floats delta-coded; about a third of version 1's size) or 1 "
+                   "(plain: every map as its own float channel)")
+      ->capture_default_str();
   command->add_option("--threads", args->threads, "Worker threads (0: all cores)")
       ->capture_default_str();
   return [args]() {
     LabelsDatasetOptions& options = args->labels;
     options.visibility = parse_visibility_mode(args->visibility, "--visibility");
     options.bop_pixels = parse_pixel_convention(args->pixels, "--pixel-convention");
+    options.label_format = parse_label_format(args->label_version, "--label-version");
     std::unique_ptr<tbb::global_control> limit;
     if (args->threads > 0) {
       limit = std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism,

@@ -77,6 +77,7 @@ struct LabelsDatasetOptions {
   PixelConvention bop_pixels = PixelConvention::kOpenCv;  // pixel samples of the BOP files
   double visib_delta_mm = 15.0;  // bop19 delta (bop_toolkit's calc_gt_info / calc_gt_masks: 15)
   bool overwrite = false;        // replace existing output files (see above)
+  LabelFormat label_format = kDefaultLabelFormat;  // version of labels/*.exr (label_file.h)
 };
 
 struct LabelsRunSummary {

@@ -70,7 +70,8 @@ std::vector<GtInfo> write_frame_files(const ScenePaths& paths, const FrameRecord
     writes.emplace_back([&] { write_image(paths.depth(frame.im_id), depth_png); });
   }
   if (options.write_labels) {
-    writes.emplace_back([&] { write_label_exr(paths.labels(frame.im_id), labels); });
+    writes.emplace_back(
+        [&] { write_label_exr(paths.labels(frame.im_id), labels, {}, options.label_format); });
   }
   for (int gt_id = 0; gt_id < count; ++gt_id) {
     writes.emplace_back([&, gt_id] {

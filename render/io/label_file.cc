@@ -5,6 +5,7 @@
 #include <OpenEXR/ImfFrameBuffer.h>
 #include <OpenEXR/ImfHeader.h>
 #include <OpenEXR/ImfInputFile.h>
+#include <OpenEXR/ImfIntAttribute.h>
 #include <OpenEXR/ImfLineOrder.h>
 #include <tbb/parallel_for.h>
 
@@ -12,11 +13,14 @@
 #include <array>
 #include <cstring>
 #include <exception>
+#include <functional>
+#include <limits>
 #include <map>
 #include <mutex>
 #include <string>
 #include <system_error>
 #include <type_traits>
+#include <vector>
 #if defined(__SSE2__)
 #include <emmintrin.h>
 #endif
@@ -47,6 +51,12 @@ constexpr std::array<ChannelSpec, 9> kChannels{{
     {"residual.Y", Imf::FLOAT},
     {"residual.Z", Imf::FLOAT},
 }};
+
+// Version 2 (label_file.h): the coded float maps, in the order of LabelImage's maps, and the
+// stored uint maps. Channel names are "<map>.dhi" and "<map>.dlo".
+constexpr std::array<const char*, 4> kCodedMaps{"depth", "obj.X", "obj.Y", "obj.Z"};
+constexpr std::array<const char*, 2> kCompactUintMaps{"instance", "region"};
+constexpr const char* kVersionAttribute = "rdpnLabelVersion";
 
 const char* type_name(Imf::PixelType type) {
   switch (type) {
@@ -93,13 +103,17 @@ Imf::FrameBuffer frame_buffer(char* const* bases, int width) {
   return buffer;
 }
 
-void check_sizes(const LabelImage& labels) {
+void check_sizes(const LabelImage& labels, LabelFormat format) {
   const size_t n = labels.pixel_count();
   RDPN_CHECK(labels.width > 0 && labels.height > 0)
       << "label image of " << labels.width << " x " << labels.height;
-  for (const auto* map : {&labels.depth_mm, &labels.obj_x, &labels.obj_y, &labels.obj_z,
-                          &labels.res_x, &labels.res_y, &labels.res_z}) {
+  for (const auto* map : {&labels.depth_mm, &labels.obj_x, &labels.obj_y, &labels.obj_z}) {
     RDPN_CHECK(map->size() == n) << "a float map has " << map->size() << " pixels, not " << n;
+  }
+  if (format == LabelFormat::kPlain) {
+    for (const auto* map : {&labels.res_x, &labels.res_y, &labels.res_z}) {
+      RDPN_CHECK(map->size() == n) << "a residual map has " << map->size() << " pixels, not " << n;
+    }
   }
   for (const auto* map : {&labels.instance, &labels.region}) {
     RDPN_CHECK(map->size() == n) << "a uint map has " << map->size() << " pixels, not " << n;
@@ -363,29 +377,26 @@ void encode_zip_chunk(const std::array<const char*, kChannels.size()>& bases,
   }
 }
 
-std::string encode_label_exr(const LabelImage& labels, const LabelExtent& extent) {
-  const int width = labels.width, height = labels.height;
-  // Channels in name order, as OpenEXR stores them (ChannelList is sorted by name).
-  std::array<size_t, kChannels.size()> order{};
-  for (size_t i = 0; i < order.size(); ++i) order[i] = i;
-  std::sort(order.begin(), order.end(), [](size_t a, size_t b) {
-    return std::strcmp(kChannels[a].name, kChannels[b].name) < 0;
-  });
-  std::array<const char*, kChannels.size()> bases{};
-  for (size_t i = 0; i < kChannels.size(); ++i) bases[i] = channel_data(labels, i);
+/// A channel of the file's header: its name and pixel type.
+struct HeaderChannel {
+  const char* name;
+  Imf::PixelType type;
+};
 
-  std::string file;
-  ByteWriter out(file);
+/// The header of a scanline ZIP file of `channels` (in name order), width x height, with the
+/// int attribute rdpnLabelVersion = `version` unless it is 1: magic and version, the attributes
+/// in name order, as OpenEXR's Header writes them.
+void write_header(ByteWriter& out, const std::vector<HeaderChannel>& channels, int width,
+                  int height, int version) {
   out.i32(20000630);  // magic number
   out.i32(2);         // version 2, single-part scan lines, short names
-  // Attributes in name order, as OpenEXR's Header writes them.
   int32_t chlist_size = 1;
-  for (size_t c : order)
-    chlist_size += static_cast<int32_t>(std::strlen(kChannels[c].name)) + 1 + 16;
+  for (const HeaderChannel& c : channels)
+    chlist_size += static_cast<int32_t>(std::strlen(c.name)) + 1 + 16;
   out.attribute("channels", "chlist", chlist_size);
-  for (size_t c : order) {
-    out.str(kChannels[c].name);
-    out.i32(static_cast<int32_t>(kChannels[c].type));
+  for (const HeaderChannel& c : channels) {
+    out.str(c.name);
+    out.i32(static_cast<int32_t>(c.type));
     out.i32(0);  // pLinear and 3 reserved bytes
     out.i32(1);  // xSampling
     out.i32(1);  // ySampling
@@ -404,36 +415,159 @@ std::string encode_label_exr(const LabelImage& labels, const LabelExtent& extent
   out.u8(static_cast<uint8_t>(Imf::INCREASING_Y));
   out.attribute("pixelAspectRatio", "float", 4);
   out.f32(1.0f);
+  if (version != 1) {  // "rdpnLabelVersion" sorts between "pixelAspectRatio" and "screen..."
+    out.attribute(kVersionAttribute, "int", 4);
+    out.i32(version);
+  }
   out.attribute("screenWindowCenter", "v2f", 8);
   out.f32(0.0f);
   out.f32(0.0f);
   out.attribute("screenWindowWidth", "float", 4);
   out.f32(1.0f);
   out.u8(0);  // end of header
+}
 
+/// The file: `header`, the line offset table, then the chunks (each with its first line and
+/// size), `chunk` filling chunk i's data for scan lines [16 i, 16 i + 16); chunks are made in
+/// parallel and written in order.
+std::string assemble_file(std::string file, int height,
+                          const std::function<void(int y0, int y1, std::string& data)>& chunk) {
   const int chunks = (height + kZipLines - 1) / kZipLines;
   std::vector<std::string> data(chunks);
-  // Chunks are independent: compressed in parallel, written in order.
-  tbb::parallel_for(0, chunks, [&](int chunk) {
-    const int y0 = chunk * kZipLines;
-    encode_zip_chunk(bases, order, width, extent, y0, std::min(height, y0 + kZipLines),
-                     data[chunk]);
+  tbb::parallel_for(0, chunks, [&](int i) {
+    const int y0 = i * kZipLines;
+    chunk(y0, std::min(height, y0 + kZipLines), data[i]);
   });
+  ByteWriter out(file);
   uint64_t offset = file.size() + 8 * static_cast<uint64_t>(chunks);
   const uint64_t table = offset;
-  for (int chunk = 0; chunk < chunks; ++chunk) offset += 8 + data[chunk].size();
+  for (int i = 0; i < chunks; ++i) offset += 8 + data[i].size();
   file.reserve(offset);
   offset = table;
-  for (int chunk = 0; chunk < chunks; ++chunk) {
+  for (int i = 0; i < chunks; ++i) {
     out.u64(offset);
-    offset += 8 + data[chunk].size();
+    offset += 8 + data[i].size();
   }
-  for (int chunk = 0; chunk < chunks; ++chunk) {
-    out.i32(chunk * kZipLines);
-    out.i32(static_cast<int32_t>(data[chunk].size()));
-    out.bytes(data[chunk].data(), data[chunk].size());
+  for (int i = 0; i < chunks; ++i) {
+    out.i32(i * kZipLines);
+    out.i32(static_cast<int32_t>(data[i].size()));
+    out.bytes(data[i].data(), data[i].size());
   }
   return file;
+}
+
+/// The ZIP chunk data of the pixel bytes p[0, n): the zlib stream of their preprocessing, or the
+/// bytes themselves when that is not smaller (as OpenEXR does).
+void zip_chunk_of_bytes(const uint8_t* p, size_t n, std::string& out) {
+  if (all_zero(reinterpret_cast<const char*>(p), n)) {
+    out = zero_chunk_stream(n);
+    return;
+  }
+  thread_local std::vector<uint8_t> even, odd, stream;
+  thread_local std::vector<BytePiece> pieces, odd_pieces;
+  even.resize(n / 2);
+  odd.resize(n / 2);
+  stream.resize(run_zlib_bound(n));
+  ZipPredictor predictor(even.data(), odd.data(), pieces, odd_pieces);
+  predictor.feed(p, n);
+  predictor.finish();
+  pieces.insert(pieces.end(), odd_pieces.begin(), odd_pieces.end());
+  const size_t size = run_zlib_compress_pieces(pieces.data(), pieces.size(), stream.data());
+  if (size < n) {
+    out.assign(reinterpret_cast<const char*>(stream.data()), size);
+  } else {
+    out.assign(reinterpret_cast<const char*>(p), n);
+  }
+}
+
+std::string encode_plain_label_exr(const LabelImage& labels, const LabelExtent& extent) {
+  const int width = labels.width, height = labels.height;
+  // Channels in name order, as OpenEXR stores them (ChannelList is sorted by name).
+  std::array<size_t, kChannels.size()> order{};
+  for (size_t i = 0; i < order.size(); ++i) order[i] = i;
+  std::sort(order.begin(), order.end(), [](size_t a, size_t b) {
+    return std::strcmp(kChannels[a].name, kChannels[b].name) < 0;
+  });
+  std::array<const char*, kChannels.size()> bases{};
+  for (size_t i = 0; i < kChannels.size(); ++i) bases[i] = channel_data(labels, i);
+  std::vector<HeaderChannel> channels;
+  for (size_t c : order) channels.push_back({kChannels[c].name, kChannels[c].type});
+  std::string file;
+  ByteWriter out(file);
+  write_header(out, channels, width, height, 1);
+  return assemble_file(std::move(file), height, [&](int y0, int y1, std::string& data) {
+    encode_zip_chunk(bases, order, width, extent, y0, y1, data);
+  });
+}
+
+/// Channel names of the coded maps: "<map>.dhi" and "<map>.dlo" (static storage).
+const std::array<std::array<std::string, 2>, kCodedMaps.size()>& coded_channel_names() {
+  static const auto names = [] {
+    std::array<std::array<std::string, 2>, kCodedMaps.size()> n;
+    for (size_t m = 0; m < kCodedMaps.size(); ++m) {
+      n[m] = {std::string(kCodedMaps[m]) + ".dhi", std::string(kCodedMaps[m]) + ".dlo"};
+    }
+    return n;
+  }();
+  return names;
+}
+
+/// The float maps of kCodedMaps, in that order.
+std::array<const float*, kCodedMaps.size()> coded_maps(const LabelImage& labels) {
+  return {labels.depth_mm.data(), labels.obj_x.data(), labels.obj_y.data(), labels.obj_z.data()};
+}
+
+std::string encode_compact_label_exr(const LabelImage& labels) {
+  const int width = labels.width, height = labels.height;
+  // Name order: depth.dhi, depth.dlo, instance, obj.X.dhi, ..., obj.Z.dlo, region.
+  const auto& names = coded_channel_names();
+  std::vector<HeaderChannel> channels{{names[0][0].c_str(), Imf::HALF},
+                                      {names[0][1].c_str(), Imf::HALF},
+                                      {kCompactUintMaps[0], Imf::UINT}};
+  for (size_t m = 1; m < kCodedMaps.size(); ++m) {
+    channels.push_back({names[m][0].c_str(), Imf::HALF});
+    channels.push_back({names[m][1].c_str(), Imf::HALF});
+  }
+  channels.push_back({kCompactUintMaps[1], Imf::UINT});
+  const auto floats = coded_maps(labels);
+  std::string file;
+  ByteWriter out(file);
+  write_header(out, channels, width, height, static_cast<int>(LabelFormat::kCompact));
+  const size_t w = static_cast<size_t>(width);
+  const size_t line_bytes = w * (2 * 2 * kCodedMaps.size() + 4 * kCompactUintMaps.size());
+  return assemble_file(std::move(file), height, [&](int y0, int y1, std::string& data) {
+    thread_local std::vector<uint8_t> bytes;
+    bytes.resize(line_bytes * static_cast<size_t>(y1 - y0));
+    uint8_t* at = bytes.data();
+    // One row of map m as its two coded channels: the high halves, then the low halves.
+    auto put_coded = [&](size_t m, size_t y) {
+      const float* row = floats[m] + y * w;
+      uint16_t* hi = reinterpret_cast<uint16_t*>(at);
+      uint16_t* lo = hi + w;
+      uint32_t before = 0;
+      for (size_t u = 0; u < w; ++u) {
+        uint32_t bits;
+        std::memcpy(&bits, row + u, 4);
+        const uint32_t d = bits - before;
+        before = bits;
+        hi[u] = static_cast<uint16_t>(d >> 16);
+        lo[u] = static_cast<uint16_t>(d & 0xFFFFu);
+      }
+      at += 4 * w;
+    };
+    auto put_uint = [&](const std::vector<uint32_t>& map, size_t y) {
+      std::memcpy(at, map.data() + y * w, 4 * w);
+      at += 4 * w;
+    };
+    for (int y = y0; y < y1; ++y) {
+      const size_t row = static_cast<size_t>(y);
+      put_coded(0, row);
+      put_uint(labels.instance, row);
+      for (size_t m = 1; m < kCodedMaps.size(); ++m) put_coded(m, row);
+      put_uint(labels.region, row);
+    }
+    zip_chunk_of_bytes(bytes.data(), bytes.size(), data);
+  });
 }
 
 }  // namespace
@@ -456,23 +590,146 @@ bool LabelImage::has_size(int w, int h) const {
   for (const auto* map : {&instance, &region}) {
     if (map->size() != n) return false;
   }
-  for (const auto* map : {&depth_mm, &obj_x, &obj_y, &obj_z, &res_x, &res_y, &res_z}) {
+  for (const auto* map : {&depth_mm, &obj_x, &obj_y, &obj_z}) {
     if (map->size() != n) return false;
   }
-  return true;
+  const bool residuals = res_x.size() == n && res_y.size() == n && res_z.size() == n;
+  return residuals || (res_x.empty() && res_y.empty() && res_z.empty());
 }
 
-void write_label_exr(const fs::path& file, const LabelImage& labels, const LabelExtent& extent) {
-  check_sizes(labels);
+LabelFormat parse_label_format(int version, const std::string& where) {
+  if (version == 1) return LabelFormat::kPlain;
+  if (version == 2) return LabelFormat::kCompact;
+  throw_input_error(where, "label version", "1 (plain) or 2 (compact)", std::to_string(version));
+}
+
+void write_label_exr(const fs::path& file, const LabelImage& labels, const LabelExtent& extent,
+                     LabelFormat format) {
+  check_sizes(labels, format);
   check_extent(labels, extent);
-  write_file_atomic(file, encode_label_exr(labels, extent));
+  write_file_atomic(file, format == LabelFormat::kPlain ? encode_plain_label_exr(labels, extent)
+                                                        : encode_compact_label_exr(labels));
 }
 
-LabelImage read_label_exr(const fs::path& file) {
-  return read_label_exr(file, -1, -1);
+namespace {
+
+/// The version the header names (1 without the attribute); throws for any other value.
+LabelFormat format_of(const Imf::Header& header, const std::string& where) {
+  const auto* attribute = header.findTypedAttribute<Imf::IntAttribute>(kVersionAttribute);
+  if (!attribute) {
+    if (header.find(kVersionAttribute) != header.end()) {
+      throw_input_error(where, kVersionAttribute, "an int attribute", "another type");
+    }
+    return LabelFormat::kPlain;
+  }
+  const int version = attribute->value();
+  if (version != 2) {
+    throw_input_error(where, kVersionAttribute, "1 (no attribute) or 2", std::to_string(version));
+  }
+  return LabelFormat::kCompact;
 }
 
-LabelImage read_label_exr(const fs::path& file, int expected_width, int expected_height) {
+void check_channel(const Imf::ChannelList& channels, const std::string& where, const char* name,
+                   Imf::PixelType type) {
+  const Imf::Channel* channel = channels.findChannel(name);
+  if (!channel) {
+    throw_input_error(where, std::string("channel \"") + name + "\"",
+                      std::string("a ") + type_name(type) + " channel", "missing");
+  }
+  if (channel->type != type) {
+    throw_input_error(where, std::string("channel \"") + name + "\"",
+                      std::string("pixel type ") + type_name(type), type_name(channel->type));
+  }
+  if (channel->xSampling != 1 || channel->ySampling != 1) {
+    throw_input_error(
+        where, std::string("channel \"") + name + "\"", "sampling 1 x 1",
+        std::to_string(channel->xSampling) + " x " + std::to_string(channel->ySampling));
+  }
+}
+
+/// Version 2's pixels: the uint maps as they are, each coded float map summed back along its rows.
+void read_compact_pixels(Imf::InputFile& in, const Imath::Box2i& window, LabelImage& labels) {
+  const size_t w = static_cast<size_t>(labels.width), n = labels.pixel_count();
+  const auto& names = coded_channel_names();
+  std::vector<std::vector<uint16_t>> halves(2 * kCodedMaps.size(), std::vector<uint16_t>(n));
+  Imf::FrameBuffer buffer;
+  for (size_t m = 0; m < kCodedMaps.size(); ++m) {
+    for (size_t part = 0; part < 2; ++part) {
+      buffer.insert(
+          names[m][part],
+          Imf::Slice(Imf::HALF, reinterpret_cast<char*>(halves[2 * m + part].data()), 2, 2 * w));
+    }
+  }
+  buffer.insert(kCompactUintMaps[0],
+                Imf::Slice(Imf::UINT, reinterpret_cast<char*>(labels.instance.data()), 4, 4 * w));
+  buffer.insert(kCompactUintMaps[1],
+                Imf::Slice(Imf::UINT, reinterpret_cast<char*>(labels.region.data()), 4, 4 * w));
+  in.setFrameBuffer(buffer);
+  in.readPixels(window.min.y, window.max.y);
+  float* const maps[] = {labels.depth_mm.data(), labels.obj_x.data(), labels.obj_y.data(),
+                         labels.obj_z.data()};
+  for (size_t m = 0; m < kCodedMaps.size(); ++m) {
+    const uint16_t* hi = halves[2 * m].data();
+    const uint16_t* lo = halves[2 * m + 1].data();
+    for (size_t row = 0; row < n; row += w) {
+      uint32_t bits = 0;
+      for (size_t i = row; i < row + w; ++i) {
+        bits += (static_cast<uint32_t>(hi[i]) << 16) | lo[i];
+        std::memcpy(maps[m] + i, &bits, 4);
+      }
+    }
+  }
+}
+
+/// Version 2's residual maps: obj - anchor[region - 1] of each labelled pixel's object, in float
+/// (what the label pass computes and version 1 stores); 0 where instance is 0, NaN where the
+/// instance has no anchors or the region is not one of them (what `verify` reports).
+void derive_residuals(LabelImage& labels, const InstanceAnchors& anchors) {
+  const size_t n = labels.pixel_count();
+  for (auto* map : {&labels.res_x, &labels.res_y, &labels.res_z}) map->assign(n, 0.0f);
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  uint32_t cached_instance = 0;
+  const AnchorSet* set = nullptr;
+  for (size_t i = 0; i < n; ++i) {
+    const uint32_t instance = labels.instance[i];
+    if (instance == 0) continue;
+    if (instance != cached_instance) {
+      set = anchors(instance);
+      cached_instance = instance;
+    }
+    const uint32_t region = labels.region[i];
+    if (!set || region == 0 || region > static_cast<uint32_t>(set->size())) {
+      labels.res_x[i] = labels.res_y[i] = labels.res_z[i] = nan;
+      continue;
+    }
+    const Eigen::Vector3f obj(labels.obj_x[i], labels.obj_y[i], labels.obj_z[i]);
+    const Eigen::Vector3f residual = obj - (*set)[static_cast<int>(region) - 1];
+    labels.res_x[i] = residual.x();
+    labels.res_y[i] = residual.y();
+    labels.res_z[i] = residual.z();
+  }
+}
+
+}  // namespace
+
+LabelImage read_label_exr(const fs::path& file, const InstanceAnchors& anchors) {
+  return read_label_exr(file, -1, -1, anchors);
+}
+
+LabelFormat label_file_format(const fs::path& file) {
+  const std::string where = file.string();
+  try {
+    Imf::InputFile in(file.c_str());
+    return format_of(in.header(), where);
+  } catch (const Error&) {
+    throw;
+  } catch (const std::exception& exception) {
+    throw_input_error(where, "", "a readable OpenEXR label file", exception.what());
+  }
+}
+
+LabelImage read_label_exr(const fs::path& file, int expected_width, int expected_height,
+                          const InstanceAnchors& anchors) {
   const std::string where = file.string();
   std::error_code error;
   if (!fs::is_regular_file(file, error)) {
@@ -503,32 +760,32 @@ LabelImage read_label_exr(const fs::path& file, int expected_width, int expected
                         std::to_string(expected_width) + " x " + std::to_string(expected_height),
                         std::to_string(width) + " x " + std::to_string(height));
     }
+    const LabelFormat format = format_of(header, where);
     const Imf::ChannelList& channels = header.channels();
-    for (const ChannelSpec& spec : kChannels) {
-      const Imf::Channel* channel = channels.findChannel(spec.name);
-      if (!channel) {
-        throw_input_error(where, std::string("channel \"") + spec.name + "\"",
-                          std::string("a ") + type_name(spec.type) + " channel", "missing");
+    if (format == LabelFormat::kPlain) {
+      for (const ChannelSpec& spec : kChannels)
+        check_channel(channels, where, spec.name, spec.type);
+    } else {
+      for (const auto& pair : coded_channel_names()) {
+        for (const std::string& name : pair)
+          check_channel(channels, where, name.c_str(), Imf::HALF);
       }
-      if (channel->type != spec.type) {
-        throw_input_error(where, std::string("channel \"") + spec.name + "\"",
-                          std::string("pixel type ") + type_name(spec.type),
-                          type_name(channel->type));
-      }
-      if (channel->xSampling != 1 || channel->ySampling != 1) {
-        throw_input_error(
-            where, std::string("channel \"") + spec.name + "\"", "sampling 1 x 1",
-            std::to_string(channel->xSampling) + " x " + std::to_string(channel->ySampling));
-      }
+      for (const char* name : kCompactUintMaps) check_channel(channels, where, name, Imf::UINT);
     }
     if (!in.isComplete()) {
       throw_input_error(where, "", "a complete OpenEXR file", "missing scan lines (truncated?)");
     }
     labels.resize(width, height);
-    std::array<char*, kChannels.size()> bases{};
-    for (size_t i = 0; i < kChannels.size(); ++i) bases[i] = channel_data(labels, i);
-    in.setFrameBuffer(frame_buffer(bases.data(), width));
-    in.readPixels(data.min.y, data.max.y);
+    if (format == LabelFormat::kPlain) {
+      std::array<char*, kChannels.size()> bases{};
+      for (size_t i = 0; i < kChannels.size(); ++i) bases[i] = channel_data(labels, i);
+      in.setFrameBuffer(frame_buffer(bases.data(), width));
+      in.readPixels(data.min.y, data.max.y);
+    } else {
+      for (auto* map : {&labels.res_x, &labels.res_y, &labels.res_z}) map->clear();
+      read_compact_pixels(in, data, labels);
+    }
+    if (format == LabelFormat::kCompact && anchors) derive_residuals(labels, anchors);
   } catch (const Error&) {
     throw;
   } catch (const std::exception& exception) {

@@ -1,18 +1,33 @@
 #pragma once
 // The per-image label file labels/{im_id:06d}.exr (DESIGN.md section 3): one ZIP-compressed
-// scanline OpenEXR image, width x height, channels (any OpenEXR tool reads them):
+// scanline OpenEXR image, width x height, in one of two versions (README "The label file"):
 //
+// Version 1 (plain; no version attribute): every map as its own channel.
 //   instance             UINT   visible instance: gt index + 1, 0 for none
 //   depth                FLOAT  clean camera z of the first hit, mm (0 where nothing is hit)
 //   obj.X obj.Y obj.Z    FLOAT  object coordinates of the visible surface point, mm (0 if none)
 //   region               UINT   1 + index of the nearest anchor of that object, 0 for none
 //   residual.X/.Y/.Z     FLOAT  obj - anchor[region - 1], object frame, mm (0 if none)
 //
+// Version 2 (compact; int attribute rdpnLabelVersion = 2): what cannot be derived, the floats
+// coded so that ZIP compresses them.
+//   instance, region     UINT   as in version 1
+//   M.dhi, M.dlo         HALF   for M in depth, obj.X, obj.Y, obj.Z: the high and low 16 bits of
+//                               d[u] = bits(M[u]) - bits(M[u - 1]) mod 2^32 along each row, with
+//                               bits(M[-1]) = 0 (bits: the float's IEEE-754 pattern); read as
+//                               uint16, M's bits are the running sum of d along the row
+//   The residual maps are not stored: obj - anchor[region - 1] in float, with the anchors of the
+//   instance's object, is what version 1 stores, bit for bit.
+//
 // Labels come from one ray through each pixel centre: never filtered or anti-aliased.
 #include <cstddef>
 #include <cstdint>
 #include <filesystem>
+#include <functional>
+#include <string>
 #include <vector>
+
+#include "render/geometry/anchors.h"
 
 namespace rdpn {
 
@@ -26,8 +41,11 @@ struct LabelImage {
   std::vector<float> res_x, res_y, res_z;
 
   void resize(int w, int h);  // zero-fills every map
-  /// True when the image is w x h and every map holds w * h pixels.
+  /// True when the image is w x h and every map holds w * h pixels; the residual maps may be
+  /// empty instead (a version-2 file read without anchors).
   bool has_size(int w, int h) const;
+  /// True when the residual maps are there (false for a version-2 file read without anchors).
+  bool has_residuals() const { return res_x.size() == pixel_count(); }
   size_t pixel_count() const { return static_cast<size_t>(width) * height; }
 };
 
@@ -43,17 +61,34 @@ struct LabelExtent {
   }
 };
 
-/// Writes `labels` atomically as described above. A known `extent` must describe `labels` (it
-/// lets the encoder skip the zeros outside it); the file does not depend on it.
-void write_label_exr(const std::filesystem::path& file, const LabelImage& labels,
-                     const LabelExtent& extent = {});
+/// The versions of the label file (above).
+enum class LabelFormat { kPlain = 1, kCompact = 2 };
+/// What `scenes` and `labels` write unless told otherwise.
+inline constexpr LabelFormat kDefaultLabelFormat = LabelFormat::kCompact;
+/// "1" or "2" -> the format; throws rdpn::Error naming `where` for anything else.
+LabelFormat parse_label_format(int version, const std::string& where);
 
-/// Reads a label file; throws rdpn::Error naming the file and the channel that is missing or of
-/// the wrong type, for a missing, truncated or non-EXR file, and for a data window that is not
-/// the display window starting at (0, 0).
-LabelImage read_label_exr(const std::filesystem::path& file);
+/// The anchors of the object that instance `instance` (gt index + 1) shows; null when there is
+/// no such instance.
+using InstanceAnchors = std::function<const AnchorSet*(uint32_t instance)>;
+
+/// Writes `labels` atomically as described above. A known `extent` must describe `labels` (it
+/// lets the encoder skip the zeros outside it); the file does not depend on it. kCompact ignores
+/// the residual maps (they may be empty).
+void write_label_exr(const std::filesystem::path& file, const LabelImage& labels,
+                     const LabelExtent& extent = {}, LabelFormat format = LabelFormat::kPlain);
+
+/// Reads a label file of either version; throws rdpn::Error naming the file and the channel that
+/// is missing or of the wrong type, for a missing, truncated or non-EXR file, for an unknown
+/// version, and for a data window that is not the display window starting at (0, 0). A
+/// version-2 file's residual maps are derived with `anchors` (NaN at pixels whose instance has
+/// no anchors or whose region is not one of them: `verify` reports those), or left empty
+/// without them.
+LabelImage read_label_exr(const std::filesystem::path& file, const InstanceAnchors& anchors = {});
 /// The same, and also throws unless the image is expected_width x expected_height.
 LabelImage read_label_exr(const std::filesystem::path& file, int expected_width,
-                          int expected_height);
+                          int expected_height, const InstanceAnchors& anchors = {});
+/// The version of a label file (its header only); throws as read_label_exr does.
+LabelFormat label_file_format(const std::filesystem::path& file);
 
 }  // namespace rdpn

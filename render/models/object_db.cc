@@ -349,4 +349,12 @@ void ObjectDb::save(const fs::path& models_dir) const {
   write_json(models_dir / "models_info.json", info_document);
 }
 
+InstanceAnchors instance_anchors(const ObjectDb& db, const std::vector<GtInstance>& gt) {
+  return [&db, &gt](uint32_t instance) -> const AnchorSet* {
+    if (instance == 0 || instance > gt.size()) return nullptr;
+    const auto found = db.objects().find(gt[instance - 1].obj_id);
+    return found == db.objects().end() ? nullptr : &found->second.anchors;
+  };
+}
+
 }  // namespace rdpn

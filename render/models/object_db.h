@@ -10,6 +10,8 @@
 
 #include "render/geometry/anchors.h"
 #include "render/geometry/mesh.h"
+#include "render/io/bop_io.h"
+#include "render/io/label_file.h"
 #include "render/models/model_symmetries.h"
 
 namespace rdpn {
@@ -74,6 +76,11 @@ class ObjectDb {
 /// rdpn::Error naming both, never a silent recomputation. Without anchors.json (computed anchors)
 /// there is nothing to disagree with.
 void require_anchor_count(const ObjectDb& db, int k, const std::string& setting);
+
+/// The anchors of the object each instance of an image shows (instance = index in `gt` + 1), for
+/// read_label_exr; null for an instance out of range or an obj_id `db` lacks. Holds references to
+/// `db` and `gt`: use it while they live.
+InstanceAnchors instance_anchors(const ObjectDb& db, const std::vector<GtInstance>& gt);
 
 /// One entry of models_info.json <-> ModelInfo (the file keys entries by obj_id: "1": {...}).
 /// Keys: diameter, min_x, min_y, min_z, size_x, size_y, size_z, and symmetries_discrete /

@@ -16,6 +16,7 @@
 #include "render/appearance/sensor_noise.h"
 #include "render/geometry/camera.h"
 #include "render/geometry/pixel_convention.h"
+#include "render/io/label_file.h"
 #include "render/scene/procedural_shapes.h"
 #include "render/util/range.h"
 
@@ -120,7 +121,8 @@ struct LightSpec {
 struct RenderSpec {
   bool pbr = true;  // false: the simple shading of shading.h
   PbrOptions pbr_options;
-  bool write_labels = true;  // labels/{im_id:06d}.exr
+  bool write_labels = true;                        // labels/{im_id:06d}.exr
+  LabelFormat label_format = kDefaultLabelFormat;  // their version (label_file.h)
   // Pixel samples of mask/, mask_visib/ and scene_gt_info.json (geometry/pixel_convention.h).
   PixelConvention bop_pixels = PixelConvention::kOpenCv;
 };

@@ -176,7 +176,8 @@ VerifyFrame DatasetVerifier::load_frame(int scene_id, int im_id) const {
   f.has_gt_info = info != sc.gt_info.end();
   if (f.has_gt_info) f.gt_info = info->second;
   const int width = f.camera.intrinsics.width, height = f.camera.intrinsics.height;
-  f.stored = read_label_exr(sc.paths.labels(im_id), width, height);
+  // A version-2 file's residuals come from its obj and region maps and the objects' anchors.
+  f.stored = read_label_exr(sc.paths.labels(im_id), width, height, instance_anchors(*db_, f.gt));
   // As bop_toolkit reads it (float32 arithmetic): what the bop19 rule of check 4a compares with.
   f.depth_png_mm = read_measured_depth(sc.paths.depth(im_id), f.camera.depth_scale, width, height);
   for (size_t g = 0; g < f.gt.size(); ++g) {

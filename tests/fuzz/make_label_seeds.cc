@@ -40,6 +40,8 @@ int main(int argc, char** argv) {
   std::filesystem::create_directories(dir);
   rdpn::write_label_exr(dir / "4x3.exr", labels(4, 3, 1, 3, 0, 2));
   rdpn::write_label_exr(dir / "1x1_empty.exr", labels(1, 1, 0, 0, 0, 0));
+  rdpn::write_label_exr(dir / "4x3_compact.exr", labels(4, 3, 1, 3, 0, 2), {},
+                        rdpn::LabelFormat::kCompact);
   const rdpn::LabelImage wide = labels(24, 20, 5, 19, 3, 17);
   rdpn::LabelExtent extent;
   for (int v = 0; v < wide.height; ++v) {

@@ -266,7 +266,12 @@ _EXR_TYPES = {0: ("I", 4), 1: ("e", 2), 2: ("f", 4)}  # UINT, HALF, FLOAT
 
 
 def read_exr_channels(path):
-    """{channel name: HxW numpy array} of a scanline OpenEXR file (no tiles, no multipart)."""
+    """{channel name: HxW numpy array} of a scanline OpenEXR file (no tiles, no multipart).
+
+    HALF channels come as their raw uint16 bits. A version-2 label file's coded maps (M.dhi and
+    M.dlo, README "The label file") are also decoded here, independently of the project's reader,
+    into float32 maps named M: the running sum along each row of (dhi << 16 | dlo) mod 2^32 is
+    the float's bit pattern."""
     import numpy as np
 
     with open(path, "rb") as f:
@@ -303,7 +308,7 @@ def read_exr_channels(path):
         raise CheckFailed("%s: compression %d is not read by this test" % (path, compression))
     chunks = (height + lines - 1) // lines
     offsets = struct.unpack_from("<%dQ" % chunks, data, pos)
-    dtypes = {0: "<u4", 1: "<f2", 2: "<f4"}
+    dtypes = {0: "<u4", 1: "<u2", 2: "<f4"}
     out = {name: np.zeros((height, width), dtype=dtypes[t]) for name, t in channels}
     line_bytes = sum(_EXR_TYPES[t][1] for _, t in channels) * width
     for off in offsets:
@@ -326,4 +331,7 @@ def read_exr_channels(path):
                 nbytes = _EXR_TYPES[ptype][1]
                 out[name][row] = np.frombuffer(block, dtype=dtypes[ptype], count=width, offset=q)
                 q += nbytes * width
+    for name in [n[:-4] for n in out if n.endswith(".dhi")]:
+        d = (out[name + ".dhi"].astype(np.uint32) << np.uint32(16)) | out[name + ".dlo"]
+        out[name] = np.cumsum(d, axis=1, dtype=np.uint32).view(np.float32)
     return out

@@ -446,7 +446,9 @@ TEST_F(LabelsHandMade, JpgRgbNoDepthAndPerImageCameras) {
   ASSERT_EQ(info.size(), 3u);
   for (const auto& [im_id, instances] : gt) {
     const RenderedFrame expected = renderer.render(cameras.at(im_id).intrinsics, instances);
-    EXPECT_TRUE(labels_equal(read_label_exr(scene_.labels(im_id)), expected.labels)) << im_id;
+    EXPECT_TRUE(labels_equal(read_label_exr(scene_.labels(im_id), instance_anchors(db, instances)),
+                             expected.labels))
+        << im_id;
     std::vector<float> read_back;
     depth_as_read_back(expected.labels.depth_mm, cameras.at(im_id).depth_scale, read_back);
     const std::vector<cv::Mat> visible = bop19_visible_masks(

@@ -3,10 +3,12 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <functional>
+#include <iterator>
 #include <limits>
 #include <map>
 #include <random>
@@ -373,6 +375,196 @@ TEST(LabelFileErrors, MismatchedMapsAreAnInternalError) {
   EXPECT_FALSE(fs::exists(file));
   EXPECT_FALSE(fs::exists(temporary_path_for(file)));
 }
+
+// --- version 2 (compact) ------------------------------------------------------------------
+
+/// Anchors of instance 1 and 2's objects (two different sets).
+const AnchorSet& test_anchors(uint32_t instance) {
+  static const AnchorSet first({{10, -20, 5}, {-40, 30, 0}, {0, 0, 60}, {90, 90, -90}});
+  static const AnchorSet second({{1, 2, 3}, {-100, 0, 50}, {70, -60, 20}});
+  return instance == 1 ? first : second;
+}
+
+const InstanceAnchors kTestAnchors = [](uint32_t instance) -> const AnchorSet* {
+  return instance == 1 || instance == 2 ? &test_anchors(instance) : nullptr;
+};
+
+/// sample_labels with labels as the label pass makes them: region the nearest anchor of the
+/// instance's object, residual obj - anchor in float; plus float values of every kind in depth
+/// (a NaN with a payload, infinities, denormals, -0) and a plane's depth on the background.
+LabelImage consistent_labels(int width, int height, unsigned seed) {
+  LabelImage labels = sample_labels(width, height, seed);
+  const size_t n = labels.pixel_count();
+  for (size_t i = 0; i < n; ++i) {
+    if (labels.instance[i] != 1 && labels.instance[i] != 2) {
+      labels.instance[i] = 0;
+      labels.region[i] = 0;
+      labels.obj_x[i] = labels.obj_y[i] = labels.obj_z[i] = 0;
+      labels.res_x[i] = labels.res_y[i] = labels.res_z[i] = 0;
+      const float v = static_cast<float>(i / width), u = static_cast<float>(i % width);
+      labels.depth_mm[i] = 1000.0f / (1.0f + 0.001f * v + 0.0003f * u);
+      continue;
+    }
+    const AnchorSet& set = test_anchors(labels.instance[i]);
+    const Eigen::Vector3f obj(labels.obj_x[i], labels.obj_y[i], labels.obj_z[i]);
+    const int nearest = set.nearest(obj);
+    const Eigen::Vector3f residual = obj - set[nearest];
+    labels.region[i] = static_cast<uint32_t>(nearest) + 1;
+    labels.res_x[i] = residual.x();
+    labels.res_y[i] = residual.y();
+    labels.res_z[i] = residual.z();
+  }
+  const float specials[] = {
+      std::numeric_limits<float>::infinity(), -std::numeric_limits<float>::infinity(),
+      std::numeric_limits<float>::denorm_min(), -0.0f, std::numeric_limits<float>::max()};
+  for (size_t k = 0; k < std::size(specials) && k < n; ++k) labels.depth_mm[k] = specials[k];
+  uint32_t nan_bits = 0x7fc0abcdu;  // a quiet NaN with a payload
+  std::memcpy(&labels.depth_mm[n - 1], &nan_bits, 4);
+  return labels;
+}
+
+TEST(LabelFileCompact, RoundTripIsBitExactWithResidualsDerivedFromTheAnchors) {
+  const fs::path dir = test::fresh_temp_dir();
+  for (const auto& [w, h] :
+       {std::pair{64, 48}, std::pair{1, 1}, std::pair{3, 7}, std::pair{641, 17}}) {
+    const LabelImage labels = consistent_labels(w, h, 21);
+    write_label_exr(dir / "l.exr", labels, {}, LabelFormat::kCompact);
+    EXPECT_EQ(label_file_format(dir / "l.exr"), LabelFormat::kCompact);
+    expect_equal_labels(read_label_exr(dir / "l.exr", w, h, kTestAnchors), labels);
+    // Without anchors: every stored map, no residuals.
+    const LabelImage bare = read_label_exr(dir / "l.exr");
+    EXPECT_FALSE(bare.has_residuals());
+    EXPECT_TRUE(bare.has_size(w, h));
+    EXPECT_TRUE(bitwise_equal(bare.depth_mm, labels.depth_mm)) << w << " x " << h;
+    EXPECT_TRUE(bitwise_equal(bare.obj_z, labels.obj_z));
+    EXPECT_TRUE(bitwise_equal(bare.region, labels.region));
+  }
+}
+
+TEST(LabelFileCompact, PlainFilesStillReadAndAnchorsChangeNothingThere) {
+  const fs::path file = test::fresh_temp_dir() / "plain.exr";
+  const LabelImage labels = consistent_labels(32, 24, 22);
+  write_label_exr(file, labels, {}, LabelFormat::kPlain);
+  EXPECT_EQ(label_file_format(file), LabelFormat::kPlain);
+  expect_equal_labels(read_label_exr(file, kTestAnchors), labels);
+}
+
+TEST(LabelFileCompact, ResidualsAreNanWhereTheInstanceOrRegionHasNoAnchor) {
+  const fs::path file = test::fresh_temp_dir() / "bad.exr";
+  LabelImage labels = consistent_labels(16, 12, 23);
+  size_t wrong_region = 0, unknown_instance = 0;
+  for (size_t i = 0; i < labels.pixel_count(); ++i) {
+    if (labels.instance[i] == 2 && !wrong_region) {
+      wrong_region = i;
+      labels.region[i] = 4;  // instance 2's object has 3 anchors
+    } else if (labels.instance[i] == 1 && !unknown_instance) {
+      unknown_instance = i;
+      labels.instance[i] = 7;
+    }
+  }
+  ASSERT_TRUE(wrong_region && unknown_instance);
+  write_label_exr(file, labels, {}, LabelFormat::kCompact);
+  const LabelImage read = read_label_exr(file, kTestAnchors);
+  EXPECT_TRUE(std::isnan(read.res_x[wrong_region]) && std::isnan(read.res_z[wrong_region]));
+  EXPECT_TRUE(std::isnan(read.res_y[unknown_instance]));
+  size_t nans = 0;
+  for (float r : read.res_x) nans += std::isnan(r);
+  EXPECT_EQ(nans, 2u);
+}
+
+TEST(LabelFileCompact, HeaderNamesTheVersionAndTheCodedChannels) {
+  const fs::path file = test::fresh_temp_dir() / "000000.exr";
+  write_label_exr(file, consistent_labels(32, 24, 24), {}, LabelFormat::kCompact);
+  const ExrHeader header = parse_exr_header(read_file(file));
+  const std::map<std::string, int> expected_channels{
+      {"depth.dhi", 1}, {"depth.dlo", 1}, {"instance", 0},  {"obj.X.dhi", 1}, {"obj.X.dlo", 1},
+      {"obj.Y.dhi", 1}, {"obj.Y.dlo", 1}, {"obj.Z.dhi", 1}, {"obj.Z.dlo", 1}, {"region", 0}};
+  EXPECT_EQ(header.channel_types, expected_channels);
+  EXPECT_EQ(header.compression, 3);
+  EXPECT_EQ(header.attribute_types.at("rdpnLabelVersion"), "int");
+}
+
+TEST(LabelFileCompact, UnknownVersionIsAnErrorNamingTheAttribute) {
+  const fs::path file = test::fresh_temp_dir() / "v3.exr";
+  write_label_exr(file, consistent_labels(16, 12, 25), {}, LabelFormat::kCompact);
+  std::string bytes = read_file(file);
+  const size_t at = bytes.find(std::string("rdpnLabelVersion") + '\0' + "int" + '\0');
+  ASSERT_NE(at, std::string::npos);
+  bytes[at + 17 + 4 + 4] = 3;  // name, type, size, then the value's low byte
+  test::write_text(file, bytes);
+  EXPECT_EQ(test::error_of([&] { read_label_exr(file); }),
+            file.string() + ": rdpnLabelVersion: expected 1 (no attribute) or 2, found 3");
+}
+
+TEST(LabelFileCompact, MissingCodedChannelIsAnError) {
+  const fs::path file = test::fresh_temp_dir() / "missing.exr";
+  write_label_exr(file, consistent_labels(16, 12, 26), {}, LabelFormat::kCompact);
+  std::string bytes = read_file(file);
+  const size_t at = bytes.find(std::string("obj.Y.dlo") + '\0');
+  ASSERT_NE(at, std::string::npos);
+  bytes[at + 4] = 'W';
+  test::write_text(file, bytes);
+  EXPECT_EQ(test::error_of([&] { read_label_exr(file); }),
+            file.string() + ": channel \"obj.Y.dlo\": expected a HALF channel, found missing");
+}
+
+TEST(LabelFileCompact, IsSmallerThanPlainOnSmoothMaps) {
+  // A plane's depth everywhere and smooth object coordinates on a disc: what rendered frames hold.
+  const int w = 320, h = 240;
+  LabelImage labels;
+  labels.resize(w, h);
+  for (int v = 0; v < h; ++v) {
+    for (int u = 0; u < w; ++u) {
+      const size_t i = static_cast<size_t>(v) * w + u;
+      labels.depth_mm[i] = 900.0f / (1.0f + 0.0011f * v + 0.0002f * u);
+      if ((u - 160) * (u - 160) + (v - 120) * (v - 120) > 80 * 80) continue;
+      labels.instance[i] = 1;
+      labels.obj_x[i] = 0.37f * static_cast<float>(u - 160) + 0.01f * static_cast<float>(v);
+      labels.obj_y[i] = 0.41f * static_cast<float>(v - 120);
+      labels.obj_z[i] = 50.0f - 0.002f * static_cast<float>((u - 160) * (u - 160));
+      const AnchorSet& set = test_anchors(1);
+      const Eigen::Vector3f obj(labels.obj_x[i], labels.obj_y[i], labels.obj_z[i]);
+      const int nearest = set.nearest(obj);
+      labels.region[i] = static_cast<uint32_t>(nearest) + 1;
+      const Eigen::Vector3f residual = obj - set[nearest];
+      labels.res_x[i] = residual.x();
+      labels.res_y[i] = residual.y();
+      labels.res_z[i] = residual.z();
+    }
+  }
+  const fs::path dir = test::fresh_temp_dir();
+  write_label_exr(dir / "plain.exr", labels, {}, LabelFormat::kPlain);
+  write_label_exr(dir / "compact.exr", labels, {}, LabelFormat::kCompact);
+  const auto plain = fs::file_size(dir / "plain.exr"), compact = fs::file_size(dir / "compact.exr");
+  EXPECT_LT(compact * 3, plain) << compact << " against " << plain << " bytes";
+  expect_equal_labels(read_label_exr(dir / "compact.exr", kTestAnchors), labels);
+}
+
+#ifdef RDPN_TEST_HAVE_IMF
+TEST(LabelFileCompact, PlainImfInputFileDecodesWithTheDocumentedRunningSum) {
+  const fs::path file = test::fresh_temp_dir() / "000002.exr";
+  const int w = 40, h = 30;
+  const LabelImage labels = consistent_labels(w, h, 27);
+  write_label_exr(file, labels, {}, LabelFormat::kCompact);
+  Imf::InputFile in(file.c_str());
+  std::vector<uint16_t> hi(labels.pixel_count()), lo(labels.pixel_count());
+  Imf::FrameBuffer buffer;
+  buffer.insert("depth.dhi", Imf::Slice(Imf::HALF, reinterpret_cast<char*>(hi.data()), 2, 2 * w));
+  buffer.insert("depth.dlo", Imf::Slice(Imf::HALF, reinterpret_cast<char*>(lo.data()), 2, 2 * w));
+  in.setFrameBuffer(buffer);
+  in.readPixels(0, h - 1);
+  std::vector<float> depth(labels.pixel_count());
+  for (int v = 0; v < h; ++v) {
+    uint32_t bits = 0;
+    for (int u = 0; u < w; ++u) {
+      const size_t i = static_cast<size_t>(v) * w + u;
+      bits += (static_cast<uint32_t>(hi[i]) << 16) | lo[i];
+      std::memcpy(&depth[i], &bits, 4);
+    }
+  }
+  EXPECT_TRUE(bitwise_equal(depth, labels.depth_mm));
+}
+#endif
 
 }  // namespace
 }  // namespace rdpn

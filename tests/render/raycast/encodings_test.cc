@@ -3,7 +3,11 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstring>
+#include <filesystem>
+#include <string>
 
+#include "render/io/label_file.h"
 #include "render/raycast/gt_info.h"
 #include "render/raycast/label_renderer.h"
 #include "tests/render/test_meshes.h"
@@ -12,6 +16,7 @@
 
 namespace rdpn {
 namespace {
+namespace fs = std::filesystem;
 
 struct EncodingStats {
   size_t labelled = 0;
@@ -58,12 +63,24 @@ EncodingStats check_frame(const ObjectDb& db, const Intrinsics& camera,
   return stats;
 }
 
+bool bit_identical(const LabelImage& a, const LabelImage& b) {
+  auto same = [](const auto& x, const auto& y) {
+    return x.size() == y.size() && std::memcmp(x.data(), y.data(), x.size() * 4) == 0;
+  };
+  return a.width == b.width && a.height == b.height && same(a.instance, b.instance) &&
+         same(a.depth_mm, b.depth_mm) && same(a.obj_x, b.obj_x) && same(a.obj_y, b.obj_y) &&
+         same(a.obj_z, b.obj_z) && same(a.region, b.region) && same(a.res_x, b.res_x) &&
+         same(a.res_y, b.res_y) && same(a.res_z, b.res_z);
+}
+
 void expect_exact_encodings(const ObjectDb& db, int scenes, uint64_t seed) {
   const LabelRenderer renderer(db);
   const Intrinsics camera = Intrinsics::lmo();
   test::FlyingSceneOptions options;
   options.views = 2;
   size_t labelled = 0;
+  const fs::path dir = test::fresh_temp_dir();
+  uintmax_t compact_bytes = 0, plain_bytes = 0;
   for (int scene_id = 0; scene_id < scenes; ++scene_id) {
     const test::SampledScene scene = test::sample_flying_scene(db, options, seed, scene_id);
     for (int view = 0; view < options.views; ++view) {
@@ -75,9 +92,18 @@ void expect_exact_encodings(const ObjectDb& db, int scenes, uint64_t seed) {
       EXPECT_EQ(stats.region_mismatches, 0u) << "scene " << scene_id << " view " << view;
       EXPECT_LE(stats.worst_geometry_mm, 0.01) << "scene " << scene_id << " view " << view;
       EXPECT_EQ(stats.partition_mismatches, 0u) << "scene " << scene_id << " view " << view;
+      // The compact label file gives back every map bit for bit, its residuals derived.
+      const fs::path file = dir / ("compact_" + std::to_string(scene_id * 10 + view) + ".exr");
+      write_label_exr(file, frame.labels, {}, LabelFormat::kCompact);
+      write_label_exr(dir / "plain.exr", frame.labels, {}, LabelFormat::kPlain);
+      compact_bytes += fs::file_size(file);
+      plain_bytes += fs::file_size(dir / "plain.exr");
+      const LabelImage read = read_label_exr(file, instance_anchors(db, gt));
+      EXPECT_TRUE(bit_identical(read, frame.labels)) << "scene " << scene_id << " view " << view;
     }
   }
   EXPECT_GT(labelled, 20000u) << "the scenes should show the objects";
+  EXPECT_LT(2 * compact_bytes, plain_bytes) << "version 2 against version 1, bytes";
 }
 
 TEST(Encodings, ExactOnAnalyticMeshes) {

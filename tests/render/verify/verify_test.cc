@@ -196,12 +196,14 @@ void edit_labels(const fs::path& dataset,
                  const std::function<void(LabelImage&, const GtInstance&, size_t)>& edit) {
   const ScenePaths paths = scene0(dataset);
   const SceneGt gt = read_scene_gt(paths.scene_gt());
+  const ObjectDb db = ObjectDb::load(dataset / "models");
   for (const auto& [im_id, instances] : gt) {
-    LabelImage labels = read_label_exr(paths.labels(im_id));
+    LabelImage labels = read_label_exr(paths.labels(im_id), instance_anchors(db, instances));
     for (size_t i = 0; i < labels.pixel_count(); ++i) {
       if (labels.instance[i] != 0) edit(labels, instances.at(labels.instance[i] - 1), i);
     }
-    write_label_exr(paths.labels(im_id), labels);
+    // Version 1: the edit may break residuals, which a version-2 file cannot hold.
+    write_label_exr(paths.labels(im_id), labels, {}, LabelFormat::kPlain);
   }
 }
 
@@ -306,7 +308,9 @@ TEST(VerifyTest, AnchorsOfAnotherObjectAreCaught) {
     anchors[1] = anchors.at(2);
     write_anchors_json(d / "models" / "anchors.json", anchors);
   });
-  expect_caught(result, "1");
+  // The split's label files are version 2: their residuals are derived from these anchors, so
+  // decoding (1) holds and the regions stop being the nearest anchors (2).
+  expect_caught(result, "2");
   expect_caught(result, "7a");
   EXPECT_EQ(row(result, "7a").failures, 1);
 }
@@ -342,7 +346,8 @@ TEST(VerifyTest, RegionOfAnExactTieIsAccepted) {
     const ObjectDb db = ObjectDb::load(d / "models");
     const AnchorSet& anchors = db.at(1).anchors;
     const ScenePaths paths = scene0(d);
-    LabelImage labels = read_label_exr(paths.labels(0));
+    const SceneGt gt = read_scene_gt(paths.scene_gt());
+    LabelImage labels = read_label_exr(paths.labels(0), instance_anchors(db, gt.at(0)));
     int edited = 0;
     for (size_t i = 0; i < labels.pixel_count() && edited < 2; ++i) {
       if (labels.instance[i] != 1) continue;

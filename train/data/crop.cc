@@ -1,6 +1,7 @@
 #include "train/data/crop.h"
 
 #include <algorithm>
+#include <cmath>
 #include <opencv2/imgproc.hpp>
 
 #include "render/util/error.h"
@@ -23,6 +24,15 @@ CropBox crop_box_from_bbox(const double bbox_xywh[4], int image_width, int image
   box.side = std::min(std::max(w, h) * options.pad_scale * scale,
                       static_cast<double>(std::max(image_width, image_height)));
   return box;
+}
+
+cv::Rect crop_source_rect(const CropBox& box) {
+  const double half = 0.5 * box.side;
+  const int x0 = static_cast<int>(std::floor(box.centre.x() - half)) - 2;
+  const int y0 = static_cast<int>(std::floor(box.centre.y() - half)) - 2;
+  const int x1 = static_cast<int>(std::ceil(box.centre.x() + half)) + 3;
+  const int y1 = static_cast<int>(std::ceil(box.centre.y() + half)) + 3;
+  return {x0, y0, x1 - x0, y1 - y0};
 }
 
 Eigen::Matrix3d crop_affine(const CropBox& box, int n) {

@@ -38,6 +38,11 @@ CropBox crop_box_from_bbox(const double bbox_xywh[4], int image_width, int image
 /// The 3x3 affine A (last row 0 0 1) mapping full-image coordinates to an n x n crop of `box`.
 Eigen::Matrix3d crop_affine(const CropBox& box, int n);
 
+/// The pixels the warps below read for a crop of `box` at any output size n, with a margin:
+/// [x, x + width) x [y, y + height) of the whole image, not clipped to it. A window of the image
+/// that holds them gives the whole image's warps (their `origin`).
+cv::Rect crop_source_rect(const CropBox& box);
+
 /// K_crop = A K as intrinsics of the n x n crop.
 Intrinsics crop_intrinsics(const Intrinsics& k_org, const Eigen::Matrix3d& affine, int n);
 

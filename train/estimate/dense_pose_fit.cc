@@ -31,7 +31,7 @@ std::string to_string(PoseSource source) {
 }
 
 CropPrediction decode_crop(const NetOutput& out, int64_t b, const ObjectTable& table, int64_t row) {
-  const torch::Tensor mask = torch::sigmoid(out.mask_logit[b][0]).to(torch::kCPU).contiguous();
+  const torch::Tensor mask = out.mask_prob[b][0].to(torch::kCPU).contiguous();
   torch::Tensor xyz = out.coordinates[b].to(torch::kCPU);  // [3, m, m], normalised
   if (out.region_logit.defined()) {
     // Anchor of the most probable class 1..K (background excluded), as the pose head sees it.

@@ -43,7 +43,7 @@ struct DenseFitOptions {
   PoseSource source = PoseSource::kHead;
   bool icp = false;               // refine the pose by ICP against the depth in the predicted mask
   double inlier_fraction = 0.15;  // RANSAC inlier distance as a fraction of the model diameter
-  // A pixel is the object's where its mask probability (sigmoid of the logit) is over
+  // A pixel is the object's where its mask probability (NetOutput::mask_prob) is over
   // min(mask_threshold, mask_relative x the crop's highest probability): a network that is unsure
   // everywhere (early in training) still gives its most confident pixels (0: the fixed threshold).
   double mask_threshold = 0.5;

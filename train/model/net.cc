@@ -174,7 +174,7 @@ torch::Tensor RdpnNetImpl::decode(const torch::Tensor& fused) {
 
 PoseMaps RdpnNetImpl::decoder_maps(const NetOutput& out) const {
   PoseMaps maps;
-  maps.mask = torch::sigmoid(out.mask_logit);
+  maps.mask = out.mask_prob;
   maps.coordinates = out.coordinates;
   if (options_.residual) maps.region_prob = torch::softmax(out.region_logit.slice(1, 1), 1);
   return maps;
@@ -213,11 +213,26 @@ void RdpnNetImpl::predict_pose(const PoseMaps& maps, const NetInput& input, NetO
   out->site = counted(fc_site_, x);
 }
 
+void set_mask_maps(bool mask_raw, NetOutput* out) {
+  if (!mask_raw) {
+    out->mask = out->mask_prob = torch::sigmoid(out->mask_out);
+    return;
+  }
+  out->mask = out->mask_out;
+  // Min-max over each crop's map, as the official get_mask_prob (which adds no epsilon: a
+  // constant map would divide by zero there; here it gives 0).
+  const auto flat = out->mask_out.flatten(1);
+  const auto low = std::get<0>(flat.min(1)).view({-1, 1, 1, 1});
+  const auto high = std::get<0>(flat.max(1)).view({-1, 1, 1, 1});
+  out->mask_prob = (out->mask_out - low) / (high - low).clamp_min(1e-12);
+}
+
 NetOutput RdpnNetImpl::forward(const NetInput& input) {
   const auto features = encoder_(input.rgb);
   const auto decoded = decode(fuse(features, input.xyz_fuse));
   NetOutput out;
-  out.mask_logit = decoded.slice(1, 0, 1);
+  out.mask_out = decoded.slice(1, 0, 1);
+  set_mask_maps(options_.mask_raw, &out);
   out.coordinates = decoded.slice(1, 1, 4);
   if (options_.residual) out.region_logit = decoded.slice(1, 4);
   predict_pose(decoder_maps(out), input, &out);

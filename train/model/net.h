@@ -24,7 +24,9 @@ struct NetInput {
 };
 
 struct NetOutput {
-  torch::Tensor mask_logit;    // [B, 1, m, m]
+  torch::Tensor mask_out;      // [B, 1, m, m] the mask channel as the decoder gives it
+  torch::Tensor mask;          // [B, 1, m, m] the map the mask loss reads (NetOptions::mask_raw)
+  torch::Tensor mask_prob;     // [B, 1, m, m] mask probability in [0, 1]: attention, fits
   torch::Tensor coordinates;   // [B, 3, m, m] residual (RDPN) or object coordinates (plain)
   torch::Tensor region_logit;  // [B, K + 1, m, m] (undefined in plain mode)
   torch::Tensor rot6d;         // [B, 6] allocentric
@@ -39,13 +41,17 @@ struct PoseMaps {
   torch::Tensor region_prob;  // [B, K, m, m] probabilities over the K anchors (residual mode)
 };
 
+/// Sets out->mask and out->mask_prob from out->mask_out as NetOptions::mask_raw says.
+void set_mask_maps(bool mask_raw, NetOutput* out);
+
 class RdpnNetImpl : public torch::nn::Module {
  public:
   explicit RdpnNetImpl(const NetOptions& options);
   NetOutput forward(const NetInput& input);
   const NetOptions& options() const { return options_; }
 
-  /// The pose predictor's maps read off the decoder's output (sigmoid mask, softmax regions).
+  /// The pose predictor's maps read off the decoder's output (mask probability, softmax
+  /// regions).
   PoseMaps decoder_maps(const NetOutput& out) const;
   /// The pose predictor alone: sets out->rot6d (allocentric 6D) and out->site from `maps` and
   /// the inputs' UV, Cxyz64 and anchors.

@@ -34,6 +34,12 @@ struct NetOptions {
   // (train/README.md, "The head phase").
   bool head_relu = false;
   bool head_normal_init = false;
+  // The mask map. false (the project's): the mask channel is a logit, its sigmoid the mask map
+  // that the L1 loss compares with the visible mask and the probability the pose head's
+  // attention and the fits read. true (the official code's MASK_LOSS_TYPE "L1",
+  // core/gdrn_modeling/models/model_utils.py get_mask_prob): the raw channel itself is the mask
+  // map of the L1 loss, and the probability is that map min-max normalised over each crop.
+  bool mask_raw = false;
 
   int fuse_size() const { return input_size / 8; }
   int output_size() const { return input_size / 4; }

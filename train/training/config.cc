@@ -146,6 +146,7 @@ void read_model(Section s, TrainConfig& c) {
   s.get("pose_fc", m.pose_fc);
   s.get_choice("head_activation", "relu", "leaky_relu", m.head_relu);
   s.get_choice("head_init", "normal", "default", m.head_normal_init);
+  s.get_choice("mask_output", "raw", "sigmoid", m.mask_raw);
   s.get_choice("xyz_input", "zoom", "absolute", c.xyz_zoom);
   std::string residual_norm = to_string(c.residual_norm);
   s.get("residual_norm", residual_norm);
@@ -319,6 +320,7 @@ std::string config_to_yaml(const TrainConfig& c) {
   e << YAML::Key << "pose_fc" << YAML::Value << YAML::Flow << m.pose_fc;
   e << YAML::Key << "head_activation" << YAML::Value << (m.head_relu ? "relu" : "leaky_relu");
   e << YAML::Key << "head_init" << YAML::Value << (m.head_normal_init ? "normal" : "default");
+  e << YAML::Key << "mask_output" << YAML::Value << (m.mask_raw ? "raw" : "sigmoid");
   e << YAML::Key << "xyz_input" << YAML::Value << (c.xyz_zoom ? "zoom" : "absolute");
   e << YAML::Key << "residual_norm" << YAML::Value << to_string(c.residual_norm);
   e << YAML::Key << "xyz_scale_mm" << YAML::Value << c.xyz_scale_mm;

@@ -66,13 +66,10 @@ PixelRect unite(const PixelRect& a, const PixelRect& b) {
   return {std::min(a.u0, b.u0), std::min(a.v0, b.v0), std::max(a.u1, b.u1), std::max(a.v1, b.v1)};
 }
 
-// The pixels a crop's warps read (nearest and bilinear, at any output size), with a margin.
+// The pixels a crop's warps read (crop_source_rect) as a PixelRect.
 PixelRect crop_rect(const CropBox& box) {
-  const double half = 0.5 * box.side;
-  return {static_cast<int>(std::floor(box.centre.x() - half)) - 2,
-          static_cast<int>(std::floor(box.centre.y() - half)) - 2,
-          static_cast<int>(std::ceil(box.centre.x() + half)) + 3,
-          static_cast<int>(std::ceil(box.centre.y() + half)) + 3};
+  const cv::Rect r = crop_source_rect(box);
+  return {r.x, r.y, r.x + r.width, r.y + r.height};
 }
 
 // The pixels depth_with_noise_around reads for the visible box `r` (before clipping).

@@ -28,8 +28,8 @@ std::vector<torch::Tensor*> LossTerms::tensors() {
   return out;
 }
 
-torch::Tensor mask_l1_loss(const torch::Tensor& mask_logit, const torch::Tensor& mask) {
-  return (torch::sigmoid(mask_logit) - mask).abs().mean();
+torch::Tensor mask_l1_loss(const torch::Tensor& mask_map, const torch::Tensor& mask) {
+  return (mask_map - mask).abs().mean();
 }
 
 torch::Tensor region_ce_loss(const torch::Tensor& region_logit, const torch::Tensor& region,
@@ -88,7 +88,7 @@ LossTerms pose_losses(const NetOutput& out, const LossTargets& targets, const Ob
 LossTerms rdpn_losses(const NetOutput& out, const LossTargets& targets, const ObjectTable& objects,
                       const LossWeights& weights) {
   LossTerms terms = pose_losses(out, targets, objects, weights);
-  terms.mask = mask_l1_loss(out.mask_logit, targets.mask);
+  terms.mask = mask_l1_loss(out.mask, targets.mask);
   if (out.region_logit.defined())
     terms.region = region_ce_loss(out.region_logit, targets.region, targets.mask);
   terms.coord = masked_l1_loss(out.coordinates, targets.coord, targets.mask);

@@ -1,6 +1,7 @@
 #pragma once
 // RDPN's losses (DESIGN.md section 5), summed with weights (all 1 by default):
-//   mask      mean |sigmoid(mask logit) - visible mask| over all pixels
+//   mask      mean |mask map - visible mask| over all pixels; the map is the sigmoid of the mask
+//             logit, or the raw channel with model.mask_output raw (NetOutput::mask)
 //   region    cross-entropy of the K + 1 region logits, mean over visible pixels
 //   coord     L1 of the residual (or plain coordinates), summed over x, y, z, mean over visible
 //             pixels; the targets are normalised as object_table.h's ResidualNorm says
@@ -51,7 +52,8 @@ LossTerms rdpn_losses(const NetOutput& out, const LossTargets& targets, const Ob
 LossTerms pose_losses(const NetOutput& out, const LossTargets& targets, const ObjectTable& objects,
                       const LossWeights& weights);
 
-torch::Tensor mask_l1_loss(const torch::Tensor& mask_logit, const torch::Tensor& mask);
+/// mean |mask_map - mask| over all pixels (mask_map: NetOutput::mask).
+torch::Tensor mask_l1_loss(const torch::Tensor& mask_map, const torch::Tensor& mask);
 torch::Tensor region_ce_loss(const torch::Tensor& region_logit, const torch::Tensor& region,
                              const torch::Tensor& mask);
 torch::Tensor masked_l1_loss(const torch::Tensor& pred, const torch::Tensor& target,

@@ -497,9 +497,11 @@ class TrainingRun {
     if (!world_.is_root()) return;
     info_.step = step_;
     save_checkpoint(checkpoint_file_, net_, *optimizer_, info_);
-    if (keep) {
+    if (keep) {  // the same bytes under the step's name, copied rather than serialised again
       const fs::path kept = dir_ / ("checkpoint-" + std::to_string(step_) + ".pt");
-      save_checkpoint(kept, net_, *optimizer_, info_);
+      write_atomic_with(kept, [&](const fs::path& temporary) {
+        fs::copy_file(checkpoint_file_, temporary, fs::copy_options::overwrite_existing);
+      });
     }
     write_log_and_plot(dir_, log_);
   }

@@ -118,12 +118,10 @@ TEST(Crop, WarpsOfAWindowAreTheWarpsOfTheWholeImage) {
     const int n = trial % 3 == 0 ? 128 : trial % 3 == 1 ? 32 : 16;
     const Eigen::Matrix3d affine = crop_affine(box, n);
     // The window: what the crop reads, with a margin, clipped to the image.
-    const int u0 = std::clamp(int(std::floor(box.centre.x() - box.side / 2)) - 2, 0, 640);
-    const int v0 = std::clamp(int(std::floor(box.centre.y() - box.side / 2)) - 2, 0, 480);
-    const int u1 = std::clamp(int(std::ceil(box.centre.x() + box.side / 2)) + 3, 0, 640);
-    const int v1 = std::clamp(int(std::ceil(box.centre.y() + box.side / 2)) + 3, 0, 480);
-    if (u1 <= u0 || v1 <= v0) continue;
-    const cv::Mat window = image(cv::Rect(u0, v0, u1 - u0, v1 - v0)).clone();
+    const cv::Rect source = crop_source_rect(box) & cv::Rect(0, 0, 640, 480);
+    if (source.empty()) continue;
+    const int u0 = source.x, v0 = source.y;
+    const cv::Mat window = image(source).clone();
     const cv::Point origin(u0, v0);
     for (const bool nearest : {true, false}) {
       const cv::Mat whole =

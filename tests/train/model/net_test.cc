@@ -18,7 +18,7 @@ void expect_shapes(const NetOptions& o, int batch) {
   input.anchors.uniform_();
   const NetOutput out = net->forward(input);
   const int64_t m = o.output_size();
-  EXPECT_EQ(out.mask_logit.sizes(), (std::vector<int64_t>{batch, 1, m, m}));
+  EXPECT_EQ(out.mask_out.sizes(), (std::vector<int64_t>{batch, 1, m, m}));
   EXPECT_EQ(out.coordinates.sizes(), (std::vector<int64_t>{batch, 3, m, m}));
   if (o.residual) {
     EXPECT_EQ(out.region_logit.sizes(), (std::vector<int64_t>{batch, o.anchors + 1, m, m}));
@@ -60,6 +60,23 @@ TEST(Net, ShapesForEverySwitch) {
   o.backbone_depth = 34;
   o.input_size = 128;
   expect_shapes(o, 1);
+}
+
+TEST(Net, MaskMapsFollowTheMaskOutputSwitch) {
+  NetOutput out;
+  out.mask_out =
+      torch::tensor({-2.0f, 0.0f, 1.0f, 3.0f, 5.0f, 5.0f, 7.0f, 9.0f}).view({2, 1, 2, 2});
+  set_mask_maps(false, &out);  // the project's: sigmoid for the loss and the probability
+  EXPECT_TRUE(torch::equal(out.mask, torch::sigmoid(out.mask_out)));
+  EXPECT_TRUE(torch::equal(out.mask_prob, out.mask));
+  set_mask_maps(true, &out);  // the official: raw for the loss, min-max per crop for attention
+  EXPECT_TRUE(torch::equal(out.mask, out.mask_out));
+  const auto expected =
+      torch::tensor({0.0f, 0.4f, 0.6f, 1.0f, 0.0f, 0.0f, 0.5f, 1.0f}).view({2, 1, 2, 2});
+  EXPECT_TRUE(torch::allclose(out.mask_prob, expected, 0, 1e-6)) << out.mask_prob;
+  out.mask_out = torch::full({1, 1, 2, 2}, 0.3f);  // a constant map: 0, not a division by 0
+  set_mask_maps(true, &out);
+  EXPECT_TRUE(torch::equal(out.mask_prob, torch::zeros({1, 1, 2, 2})));
 }
 
 TEST(Net, PresetSizes) {

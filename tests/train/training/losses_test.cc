@@ -20,11 +20,18 @@ torch::Tensor matrix(const Eigen::Matrix3d& m) {
 }
 
 TEST(Losses, MaskL1) {
-  const auto logit = torch::zeros({1, 1, 2, 2});  // sigmoid = 0.5 everywhere
   const auto mask = torch::tensor({1.0f, 0.0f, 1.0f, 1.0f}).view({1, 1, 2, 2});
-  EXPECT_NEAR(mask_l1_loss(logit, mask).item<double>(), 0.5, 1e-7);
-  const auto sure = torch::tensor({20.0f, -20.0f, 20.0f, 20.0f}).view({1, 1, 2, 2});
-  EXPECT_NEAR(mask_l1_loss(sure, mask).item<double>(), 0.0, 1e-7);
+  NetOutput out;
+  out.mask_out = torch::zeros({1, 1, 2, 2});  // sigmoid = 0.5 everywhere
+  set_mask_maps(false, &out);
+  EXPECT_NEAR(mask_l1_loss(out.mask, mask).item<double>(), 0.5, 1e-7);
+  out.mask_out = torch::tensor({20.0f, -20.0f, 20.0f, 20.0f}).view({1, 1, 2, 2});
+  set_mask_maps(false, &out);
+  EXPECT_NEAR(mask_l1_loss(out.mask, mask).item<double>(), 0.0, 1e-7);
+  // model.mask_output raw: the raw channel itself, |0.5 - 1| + |0.5 - 0| + 2 |1 - 1| over 4.
+  out.mask_out = torch::tensor({0.5f, 0.5f, 1.0f, 1.0f}).view({1, 1, 2, 2});
+  set_mask_maps(true, &out);
+  EXPECT_NEAR(mask_l1_loss(out.mask, mask).item<double>(), 0.25, 1e-7);
 }
 
 TEST(Losses, RegionCrossEntropyCountsVisiblePixelsOnly) {

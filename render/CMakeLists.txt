@@ -2,7 +2,8 @@
 # each may include only the folders it DEPENDS on, directly or through them). It must never link
 # LibTorch. rdpn_render itself is the union, for the binaries, the trainer and the tests.
 
-# libdeflate (Debian: libdeflate-dev) inflates grayscale PNGs in io/codec/png_gray.cc.
+# libdeflate (Debian: libdeflate-dev) inflates grayscale PNGs in io/codec/png_gray.cc and
+# deflates the label EXR's coded planes in io/codec/lz_deflate.cc.
 find_path(LIBDEFLATE_INCLUDE_DIR libdeflate.h)
 find_library(LIBDEFLATE_LIBRARY deflate)
 if(NOT LIBDEFLATE_INCLUDE_DIR OR NOT LIBDEFLATE_LIBRARY)
@@ -17,9 +18,9 @@ rdpn_layer(render/util rdpn_render_util
   LINK Eigen3::Eigen nlohmann_json::nlohmann_json yaml-cpp
   PRIVATE_LINK TBB::tbb)
 
-# io/codec: byte-level encoders and decoders (deflate of runs, grayscale PNG).
+# io/codec: byte-level encoders and decoders (deflate of runs, LZ deflate, grayscale PNG).
 rdpn_layer(render/io/codec rdpn_render_codec
-  SOURCES io/codec/png_gray.cc io/codec/run_deflate.cc
+  SOURCES io/codec/lz_deflate.cc io/codec/png_gray.cc io/codec/run_deflate.cc
   DEPENDS render/util
   PRIVATE_LINK ${LIBDEFLATE_LIBRARY})
 target_include_directories(rdpn_render_codec SYSTEM PRIVATE ${LIBDEFLATE_INCLUDE_DIR})

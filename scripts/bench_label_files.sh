@@ -1,9 +1,10 @@
 #!/usr/bin/env bash
 # Label file sizes on lmo_pbr frames (issue 21; needs ../shared/data/lmo): the same scenes of
-# scenes/lmo_pbr.yaml rendered twice, with render.label_version 1 (plain) and 2 (compact, the
-# default), then scripts/compare_label_versions.py: bytes per frame of each version and their
-# ratio, and every map of every version-2 file against version 1, bit for bit (decoded by an
-# independent numpy reader, the residuals derived in numpy float32 from anchors.json).
+# scenes/lmo_pbr.yaml rendered three times, with render.label_version 1 (plain), 2 (compact, the
+# default) and 2 with label_compression small, then scripts/compare_label_versions.py: bytes
+# per frame of each and their ratio, and every map of every version-2 file against version 1,
+# bit for bit (decoded by an independent numpy reader, the residuals derived in numpy float32
+# from anchors.json).
 #   scripts/bench_label_files.sh [scenes=1] [threads=2]
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -14,11 +15,19 @@ MODELS=../shared/data/lmo/models
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
 last=$(( ${1:-1} - 1 ))
-for version in 1 2; do
-  sed "s/^render:\$/render:\n  label_version: $version/" scenes/lmo_pbr.yaml >"$work/lmo_pbr_v$version.yaml"
+threads="${2:-2}"
+for setting in "1 fast" "2 fast" "2 small"; do
+  set -- $setting
+  name="v$1_$2"
+  sed "s/^render:\$/render:\n  label_version: $1\n  label_compression: $2/" scenes/lmo_pbr.yaml \
+    >"$work/$name.yaml"
   start=$(date +%s.%N)
-  "$BUILD_DIR/render/rdpn-render" scenes --recipe "$work/lmo_pbr_v$version.yaml" \
-    --models "$MODELS" --out "$work/v$version" --scenes "0:$last" --threads "${2:-2}" >/dev/null
-  echo "version $version: scenes 0..$last rendered and written in $(echo "$(date +%s.%N) - $start" | bc) s"
+  "$BUILD_DIR/render/rdpn-render" scenes --recipe "$work/$name.yaml" --models "$MODELS" \
+    --out "$work/$name" --scenes "0:$last" --threads "$threads" >/dev/null 2>&1
+  echo "version $1, label_compression $2: scenes 0..$last rendered and written in" \
+    "$(echo "$(date +%s.%N) - $start" | bc) s"
 done
-/usr/bin/python3 scripts/compare_label_versions.py "$work/v1" "$work/v2" train_pbr
+for compression in fast small; do
+  echo "== version 1 against version 2, label_compression $compression"
+  /usr/bin/python3 scripts/compare_label_versions.py "$work/v1_fast" "$work/v2_$compression" train_pbr
+done

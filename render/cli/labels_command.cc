@@ -22,6 +22,7 @@ struct LabelsArgs {
   std::string pixels = "opencv";
   int threads = 0;
   int label_version = static_cast<int>(kDefaultLabelFormat);
+  std::string label_compression = "fast";
 };
 
 }  // namespace
@@ -61,6 +62,11 @@ Command add_labels_command(CLI::App& app) {
                    "anchors, floats delta-coded; about a third of version 1's size) or 1 "
                    "(plain: every map as its own float channel)")
       ->capture_default_str();
+  command
+      ->add_option("--label-compression", args->label_compression,
+                   "version 2's encoder: fast (runs-only deflate) or small (libdeflate, about a "
+                   "fifth smaller on frames with floors and walls, 2.5x the encoding time)")
+      ->capture_default_str();
   command->add_option("--threads", args->threads, "Worker threads (0: all cores)")
       ->capture_default_str();
   return [args]() {
@@ -68,6 +74,12 @@ Command add_labels_command(CLI::App& app) {
     options.visibility = parse_visibility_mode(args->visibility, "--visibility");
     options.bop_pixels = parse_pixel_convention(args->pixels, "--pixel-convention");
     options.label_format = parse_label_format(args->label_version, "--label-version");
+    if (args->label_compression != "fast" && args->label_compression != "small") {
+      throw_input_error("--label-compression", "", "fast or small",
+                        "'" + args->label_compression + "'");
+    }
+    options.label_compression =
+        args->label_compression == "small" ? LabelCompression::kSmall : LabelCompression::kFast;
     std::unique_ptr<tbb::global_control> limit;
     if (args->threads > 0) {
       limit = std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism,

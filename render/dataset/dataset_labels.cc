@@ -399,7 +399,8 @@ LabelsRunSummary DatasetLabeler::run(Progress* progress) {
         write_mask_png(scene.paths.mask_visib(im_id, gt_id), visible[gt_id], visible_box[gt_id]);
       });
       // Last: the image is complete.
-      write_label_exr(scene.paths.labels(im_id), frame.labels, frame.extent, options_.label_format);
+      write_label_exr(scene.paths.labels(im_id), frame.labels, frame.extent, options_.label_format,
+                      options_.label_compression);
       (options_.visibility == VisibilityMode::kBop19 ? bop19 : partition).fetch_add(1);
     }
     buffers.give(std::move(owned));

@@ -78,6 +78,7 @@ struct LabelsDatasetOptions {
   double visib_delta_mm = 15.0;  // bop19 delta (bop_toolkit's calc_gt_info / calc_gt_masks: 15)
   bool overwrite = false;        // replace existing output files (see above)
   LabelFormat label_format = kDefaultLabelFormat;  // version of labels/*.exr (label_file.h)
+  LabelCompression label_compression = LabelCompression::kFast;  // --label-compression
 };
 
 struct LabelsRunSummary {

@@ -70,8 +70,10 @@ std::vector<GtInfo> write_frame_files(const ScenePaths& paths, const FrameRecord
     writes.emplace_back([&] { write_image(paths.depth(frame.im_id), depth_png); });
   }
   if (options.write_labels) {
-    writes.emplace_back(
-        [&] { write_label_exr(paths.labels(frame.im_id), labels, {}, options.label_format); });
+    writes.emplace_back([&] {
+      write_label_exr(paths.labels(frame.im_id), labels, {}, options.label_format,
+                      options.label_compression);
+    });
   }
   for (int gt_id = 0; gt_id < count; ++gt_id) {
     writes.emplace_back([&, gt_id] {

@@ -30,7 +30,8 @@ struct FrameRecord {
 struct SceneWriterOptions {
   bool write_labels = true;                        // labels/{im_id:06d}.exr
   LabelFormat label_format = kDefaultLabelFormat;  // their version (label_file.h)
-  bool write_depth = true;                         // depth/{im_id:06d}.png
+  LabelCompression label_compression = LabelCompression::kFast;
+  bool write_depth = true;  // depth/{im_id:06d}.png
 };
 
 /// The lock file of scene `scene_id` (SPLIT/.lock-{scene_id:06d}): a run holds it while it

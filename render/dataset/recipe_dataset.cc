@@ -466,6 +466,7 @@ void RecipeRenderer::render_scene(const fs::path& split_dir, int scene_id,
   SceneWriterOptions writer_options;
   writer_options.write_labels = recipe_.render.write_labels;
   writer_options.label_format = recipe_.render.label_format;
+  writer_options.label_compression = recipe_.render.label_compression;
   SceneWriter writer(split_dir, scene_id, writer_options);
   const RecipeScene scene = sample_scene(scene_id);
   for (int view = 0; view < static_cast<int>(scene.cam_from_world.size()); ++view) {

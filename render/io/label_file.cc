@@ -25,6 +25,7 @@
 #include <emmintrin.h>
 #endif
 
+#include "render/io/codec/lz_deflate.h"
 #include "render/io/codec/run_deflate.h"
 #include "render/util/atomic_file.h"
 #include "render/util/error.h"
@@ -456,25 +457,35 @@ std::string assemble_file(std::string file, int height,
   return file;
 }
 
-/// The ZIP chunk data of the pixel bytes p[0, n): the zlib stream of their preprocessing, or the
-/// bytes themselves when that is not smaller (as OpenEXR does).
-void zip_chunk_of_bytes(const uint8_t* p, size_t n, std::string& out) {
+// Version 2's chunks with LabelCompression::kSmall: libdeflate at this level. On lmo_pbr frames
+// (scripts/bench_label_files.sh) about 19 % smaller than kFast's runs-only coder, at about 2.5
+// times the encoding time (bench_labels_dataset.sh).
+constexpr int kSmallDeflateLevel = 6;
+
+/// The ZIP chunk data of the pixel bytes p[0, n) (n even): the zlib stream of their
+/// preprocessing (runs-only, or libdeflate's with kSmall), or the bytes themselves when that is
+/// not smaller (as OpenEXR does).
+void zip_chunk_of_bytes(const uint8_t* p, size_t n, LabelCompression compression,
+                        std::string& out) {
   if (all_zero(reinterpret_cast<const char*>(p), n)) {
     out = zero_chunk_stream(n);
     return;
   }
-  thread_local std::vector<uint8_t> even, odd, stream;
+  thread_local std::vector<uint8_t> predicted, stream;
   thread_local std::vector<BytePiece> pieces, odd_pieces;
-  even.resize(n / 2);
-  odd.resize(n / 2);
-  stream.resize(run_zlib_bound(n));
-  ZipPredictor predictor(even.data(), odd.data(), pieces, odd_pieces);
+  predicted.resize(n);
+  ZipPredictor predictor(predicted.data(), predicted.data() + n / 2, pieces, odd_pieces);
   predictor.feed(p, n);
   predictor.finish();
-  pieces.insert(pieces.end(), odd_pieces.begin(), odd_pieces.end());
-  const size_t size = run_zlib_compress_pieces(pieces.data(), pieces.size(), stream.data());
-  if (size < n) {
-    out.assign(reinterpret_cast<const char*>(stream.data()), size);
+  if (compression == LabelCompression::kSmall) {
+    lz_zlib_compress(predicted.data(), n, kSmallDeflateLevel, stream);
+  } else {
+    pieces.insert(pieces.end(), odd_pieces.begin(), odd_pieces.end());
+    stream.resize(run_zlib_bound(n));
+    stream.resize(run_zlib_compress_pieces(pieces.data(), pieces.size(), stream.data()));
+  }
+  if (stream.size() < n) {
+    out.assign(reinterpret_cast<const char*>(stream.data()), stream.size());
   } else {
     out.assign(reinterpret_cast<const char*>(p), n);
   }
@@ -517,7 +528,7 @@ std::array<const float*, kCodedMaps.size()> coded_maps(const LabelImage& labels)
   return {labels.depth_mm.data(), labels.obj_x.data(), labels.obj_y.data(), labels.obj_z.data()};
 }
 
-std::string encode_compact_label_exr(const LabelImage& labels) {
+std::string encode_compact_label_exr(const LabelImage& labels, LabelCompression compression) {
   const int width = labels.width, height = labels.height;
   // Name order: depth.dhi, depth.dlo, instance, obj.X.dhi, ..., obj.Z.dlo, region.
   const auto& names = coded_channel_names();
@@ -566,7 +577,7 @@ std::string encode_compact_label_exr(const LabelImage& labels) {
       for (size_t m = 1; m < kCodedMaps.size(); ++m) put_coded(m, row);
       put_uint(labels.region, row);
     }
-    zip_chunk_of_bytes(bytes.data(), bytes.size(), data);
+    zip_chunk_of_bytes(bytes.data(), bytes.size(), compression, data);
   });
 }
 
@@ -604,11 +615,12 @@ LabelFormat parse_label_format(int version, const std::string& where) {
 }
 
 void write_label_exr(const fs::path& file, const LabelImage& labels, const LabelExtent& extent,
-                     LabelFormat format) {
+                     LabelFormat format, LabelCompression compression) {
   check_sizes(labels, format);
   check_extent(labels, extent);
-  write_file_atomic(file, format == LabelFormat::kPlain ? encode_plain_label_exr(labels, extent)
-                                                        : encode_compact_label_exr(labels));
+  write_file_atomic(file, format == LabelFormat::kPlain
+                              ? encode_plain_label_exr(labels, extent)
+                              : encode_compact_label_exr(labels, compression));
 }
 
 namespace {

@@ -68,6 +68,13 @@ inline constexpr LabelFormat kDefaultLabelFormat = LabelFormat::kCompact;
 /// "1" or "2" -> the format; throws rdpn::Error naming `where` for anything else.
 LabelFormat parse_label_format(int version, const std::string& where);
 
+/// How hard the writer compresses a version-2 file (the file decodes the same either way):
+/// kFast, a runs-only deflate (the default of `scenes` and `labels`, which write the same bytes
+/// for the same frame), or kSmall, libdeflate's LZ77 (`render.label_compression: small`,
+/// `labels --label-compression small`: about a fifth smaller on frames with floors and walls, at
+/// 2.5 times the encoding time). Version 1 is always written with the runs-only deflate.
+enum class LabelCompression { kFast, kSmall };
+
 /// The anchors of the object that instance `instance` (gt index + 1) shows; null when there is
 /// no such instance.
 using InstanceAnchors = std::function<const AnchorSet*(uint32_t instance)>;
@@ -76,7 +83,8 @@ using InstanceAnchors = std::function<const AnchorSet*(uint32_t instance)>;
 /// lets the encoder skip the zeros outside it); the file does not depend on it. kCompact ignores
 /// the residual maps (they may be empty).
 void write_label_exr(const std::filesystem::path& file, const LabelImage& labels,
-                     const LabelExtent& extent = {}, LabelFormat format = LabelFormat::kPlain);
+                     const LabelExtent& extent = {}, LabelFormat format = LabelFormat::kPlain,
+                     LabelCompression compression = LabelCompression::kFast);
 
 /// Reads a label file of either version; throws rdpn::Error naming the file and the channel that
 /// is missing or of the wrong type, for a missing, truncated or non-EXR file, for an unknown

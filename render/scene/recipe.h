@@ -121,8 +121,9 @@ struct LightSpec {
 struct RenderSpec {
   bool pbr = true;  // false: the simple shading of shading.h
   PbrOptions pbr_options;
-  bool write_labels = true;                        // labels/{im_id:06d}.exr
-  LabelFormat label_format = kDefaultLabelFormat;  // their version (label_file.h)
+  bool write_labels = true;                                      // labels/{im_id:06d}.exr
+  LabelFormat label_format = kDefaultLabelFormat;                // their version (label_file.h)
+  LabelCompression label_compression = LabelCompression::kFast;  // version 2's encoder
   // Pixel samples of mask/, mask_visib/ and scene_gt_info.json (geometry/pixel_convention.h).
   PixelConvention bop_pixels = PixelConvention::kOpenCv;
 };

@@ -140,8 +140,9 @@ int main(int argc, char** argv) {
     const fs::path out = work / "parts";
     fs::create_directories(out);
     double render = 0, render_into = 0, masks = 0, info = 0, png = 0, png_cv = 0, exr = 0,
-           exr_plain = 0, exr_zip4 = 0, exr_zip1 = 0, bop19 = 0;
-    size_t png_bytes = 0, png_cv_bytes = 0, exr_bytes = 0, exr_plain_bytes = 0, exr_zip4_bytes = 0;
+           exr_plain = 0, exr_small = 0, exr_zip4 = 0, exr_zip1 = 0, bop19 = 0;
+    size_t png_bytes = 0, png_cv_bytes = 0, exr_bytes = 0, exr_plain_bytes = 0, exr_small_bytes = 0,
+           exr_zip4_bytes = 0;
     rdpn::RenderedFrame reused;  // render_into's buffers, as DatasetLabeler reuses them
     for (const auto& [im_id, frame_gt] : gt) {
       const rdpn::Intrinsics& camera = cameras.at(im_id).intrinsics;
@@ -190,6 +191,11 @@ int main(int argc, char** argv) {
       exr_plain += thread_cpu_ms() - t;
       exr_plain_bytes += fs::file_size(out / "plain.exr");
       t = thread_cpu_ms();
+      rdpn::write_label_exr(out / "small.exr", frame.labels, frame.extent,
+                            rdpn::LabelFormat::kCompact, rdpn::LabelCompression::kSmall);
+      exr_small += thread_cpu_ms() - t;
+      exr_small_bytes += fs::file_size(out / "small.exr");
+      t = thread_cpu_ms();
       write_exr_openexr(out / "openexr.exr", frame.labels, 4);
       exr_zip4 += thread_cpu_ms() - t;
       exr_zip4_bytes += fs::file_size(out / "openexr.exr");
@@ -209,16 +215,17 @@ int main(int argc, char** argv) {
         {"mask PNGs, encode + write (" + std::to_string(2 * instances / images) + ")", png / n},
         {"  before: OpenCV PNG encode only", png_cv / n},
         {"label EXR (version 2, compact), encode + write", exr / n},
+        {"  label EXR version 2, --label-compression small", exr_small / n},
         {"  label EXR version 1 (plain), encode + write", exr_plain / n},
         {"  before: OpenEXR ZIP (level 4) + write", exr_zip4 / n},
         {"  OpenEXR ZIP level 1 + write", exr_zip1 / n}};
     std::printf("labels benchmark: %d LM-O frames (scene 2, %d instances), 640 x 480\n", images,
                 instances);
     std::printf(
-        "sizes per image: label EXR %.0f KB (version 1: %.0f KB; version 1 by OpenEXR's ZIP "
-        "level 4: %.0f KB), mask PNG %.0f B (OpenCV: %.0f B)\n",
-        exr_bytes / 1024.0 / n, exr_plain_bytes / 1024.0 / n, exr_zip4_bytes / 1024.0 / n,
-        static_cast<double>(png_bytes) / (2 * instances),
+        "sizes per image: label EXR %.0f KB (small: %.0f KB; version 1: %.0f KB; version 1 by "
+        "OpenEXR's ZIP level 4: %.0f KB), mask PNG %.0f B (OpenCV: %.0f B)\n",
+        exr_bytes / 1024.0 / n, exr_small_bytes / 1024.0 / n, exr_plain_bytes / 1024.0 / n,
+        exr_zip4_bytes / 1024.0 / n, static_cast<double>(png_bytes) / (2 * instances),
         static_cast<double>(png_cv_bytes) / (2 * instances));
   }
   std::printf("\nparts, one thread, CPU ms per image:\n");

@@ -428,9 +428,11 @@ TEST(LabelFileCompact, RoundTripIsBitExactWithResidualsDerivedFromTheAnchors) {
   for (const auto& [w, h] :
        {std::pair{64, 48}, std::pair{1, 1}, std::pair{3, 7}, std::pair{641, 17}}) {
     const LabelImage labels = consistent_labels(w, h, 21);
-    write_label_exr(dir / "l.exr", labels, {}, LabelFormat::kCompact);
-    EXPECT_EQ(label_file_format(dir / "l.exr"), LabelFormat::kCompact);
-    expect_equal_labels(read_label_exr(dir / "l.exr", w, h, kTestAnchors), labels);
+    for (const LabelCompression compression : {LabelCompression::kFast, LabelCompression::kSmall}) {
+      write_label_exr(dir / "l.exr", labels, {}, LabelFormat::kCompact, compression);
+      EXPECT_EQ(label_file_format(dir / "l.exr"), LabelFormat::kCompact);
+      expect_equal_labels(read_label_exr(dir / "l.exr", w, h, kTestAnchors), labels);
+    }
     // Without anchors: every stored map, no residuals.
     const LabelImage bare = read_label_exr(dir / "l.exr");
     EXPECT_FALSE(bare.has_residuals());
@@ -538,6 +540,10 @@ TEST(LabelFileCompact, IsSmallerThanPlainOnSmoothMaps) {
   const auto plain = fs::file_size(dir / "plain.exr"), compact = fs::file_size(dir / "compact.exr");
   EXPECT_LT(compact * 3, plain) << compact << " against " << plain << " bytes";
   expect_equal_labels(read_label_exr(dir / "compact.exr", kTestAnchors), labels);
+  // The LZ encoder: the same maps, fewer bytes.
+  write_label_exr(dir / "small.exr", labels, {}, LabelFormat::kCompact, LabelCompression::kSmall);
+  EXPECT_LT(fs::file_size(dir / "small.exr"), compact);
+  expect_equal_labels(read_label_exr(dir / "small.exr", kTestAnchors), labels);
 }
 
 #ifdef RDPN_TEST_HAVE_IMF

@@ -26,6 +26,7 @@
 #include "render/util/error.h"
 #include "render/util/json_io.h"
 #include "tests/render/error_of.h"
+#include "tests/render/labels_equal.h"
 #include "tests/render/test_meshes.h"
 #include "tests/render/test_paths.h"
 #include "tests/render/test_process.h"
@@ -64,15 +65,7 @@ Outcome run_cli(const std::string& arguments) {
 
 using test::error_of;
 
-bool labels_equal(const LabelImage& a, const LabelImage& b) {
-  auto same = [](const auto& x, const auto& y) {
-    return x.size() == y.size() && std::memcmp(x.data(), y.data(), x.size() * 4) == 0;
-  };
-  return a.width == b.width && a.height == b.height && same(a.instance, b.instance) &&
-         same(a.depth_mm, b.depth_mm) && same(a.obj_x, b.obj_x) && same(a.obj_y, b.obj_y) &&
-         same(a.obj_z, b.obj_z) && same(a.region, b.region) && same(a.res_x, b.res_x) &&
-         same(a.res_y, b.res_y) && same(a.res_z, b.res_z);
-}
+using test::labels_equal;
 
 using test::instance_at;
 

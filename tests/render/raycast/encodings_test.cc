@@ -10,6 +10,7 @@
 #include "render/io/label_file.h"
 #include "render/raycast/gt_info.h"
 #include "render/raycast/label_renderer.h"
+#include "tests/render/labels_equal.h"
 #include "tests/render/test_meshes.h"
 #include "tests/render/test_paths.h"
 #include "tests/render/test_scenes.h"
@@ -63,16 +64,6 @@ EncodingStats check_frame(const ObjectDb& db, const Intrinsics& camera,
   return stats;
 }
 
-bool bit_identical(const LabelImage& a, const LabelImage& b) {
-  auto same = [](const auto& x, const auto& y) {
-    return x.size() == y.size() && std::memcmp(x.data(), y.data(), x.size() * 4) == 0;
-  };
-  return a.width == b.width && a.height == b.height && same(a.instance, b.instance) &&
-         same(a.depth_mm, b.depth_mm) && same(a.obj_x, b.obj_x) && same(a.obj_y, b.obj_y) &&
-         same(a.obj_z, b.obj_z) && same(a.region, b.region) && same(a.res_x, b.res_x) &&
-         same(a.res_y, b.res_y) && same(a.res_z, b.res_z);
-}
-
 void expect_exact_encodings(const ObjectDb& db, int scenes, uint64_t seed) {
   const LabelRenderer renderer(db);
   const Intrinsics camera = Intrinsics::lmo();
@@ -99,7 +90,8 @@ void expect_exact_encodings(const ObjectDb& db, int scenes, uint64_t seed) {
       compact_bytes += fs::file_size(file);
       plain_bytes += fs::file_size(dir / "plain.exr");
       const LabelImage read = read_label_exr(file, instance_anchors(db, gt));
-      EXPECT_TRUE(bit_identical(read, frame.labels)) << "scene " << scene_id << " view " << view;
+      EXPECT_TRUE(test::labels_equal(read, frame.labels))
+          << "scene " << scene_id << " view " << view;
     }
   }
   EXPECT_GT(labelled, 20000u) << "the scenes should show the objects";

@@ -190,7 +190,8 @@ TEST(Eval, MissingEstimatesCountAsFailures) {
     }
   }
   EXPECT_EQ(found, expected_found);
-  const MetricsRow& all = row(summarise(result), "all");
+  const std::vector<MetricsRow> rows = summarise(result);  // row() refers into it
+  const MetricsRow& all = row(rows, "all");
   EXPECT_NEAR(all.add_010, static_cast<double>(expected_found) / result.targets.size(), 1e-12);
   EXPECT_EQ(all.estimated, expected_found);
 }

@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # The test command: set-up (packages + Release build), then every GoogleTest suite via CTest,
-# then the renderer's suite again under AddressSanitizer and UndefinedBehaviorSanitizer
+# then every suite again under AddressSanitizer and UndefinedBehaviorSanitizer
 # (scripts/test_sanitizers.sh, its own build folder), then a 10-second smoke of every libFuzzer
 # target (scripts/fuzz.sh, clang, build-fuzz/). Tests that need ../shared/data/lmo or
 # ../shared/vendor/bop_toolkit skip with a message when it is absent. RDPN_SKIP_SANITIZERS=1

@@ -22,7 +22,7 @@ struct LabelsArgs {
   std::string pixels = "opencv";
   int threads = 0;
   int label_version = static_cast<int>(kDefaultLabelFormat);
-  std::string label_compression = "fast";
+  std::string label_compression = to_string(LabelCompression::kFast);
 };
 
 }  // namespace
@@ -74,12 +74,8 @@ Command add_labels_command(CLI::App& app) {
     options.visibility = parse_visibility_mode(args->visibility, "--visibility");
     options.bop_pixels = parse_pixel_convention(args->pixels, "--pixel-convention");
     options.label_format = parse_label_format(args->label_version, "--label-version");
-    if (args->label_compression != "fast" && args->label_compression != "small") {
-      throw_input_error("--label-compression", "", "fast or small",
-                        "'" + args->label_compression + "'");
-    }
     options.label_compression =
-        args->label_compression == "small" ? LabelCompression::kSmall : LabelCompression::kFast;
+        parse_label_compression(args->label_compression, "--label-compression");
     std::unique_ptr<tbb::global_control> limit;
     if (args->threads > 0) {
       limit = std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism,

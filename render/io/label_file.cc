@@ -583,15 +583,20 @@ std::string encode_compact_label_exr(const LabelImage& labels, LabelCompression 
 
 }  // namespace
 
-void LabelImage::resize(int w, int h) {
+void LabelImage::resize(int w, int h, bool residuals) {
   RDPN_CHECK(w >= 0 && h >= 0) << "label image of " << w << " x " << h;
   width = w;
   height = h;
   const size_t n = pixel_count();
   instance.assign(n, 0);
   region.assign(n, 0);
-  for (std::vector<float>* map : {&depth_mm, &obj_x, &obj_y, &obj_z, &res_x, &res_y, &res_z}) {
-    map->assign(n, 0.0f);
+  for (std::vector<float>* map : {&depth_mm, &obj_x, &obj_y, &obj_z}) map->assign(n, 0.0f);
+  for (std::vector<float>* map : {&res_x, &res_y, &res_z}) {
+    if (residuals) {
+      map->assign(n, 0.0f);
+    } else {
+      map->clear();
+    }
   }
 }
 
@@ -612,6 +617,16 @@ LabelFormat parse_label_format(int version, const std::string& where) {
   if (version == 1) return LabelFormat::kPlain;
   if (version == 2) return LabelFormat::kCompact;
   throw_input_error(where, "label version", "1 (plain) or 2 (compact)", std::to_string(version));
+}
+
+LabelCompression parse_label_compression(const std::string& text, const std::string& where) {
+  if (text == "fast") return LabelCompression::kFast;
+  if (text == "small") return LabelCompression::kSmall;
+  throw_input_error(where, "", "fast or small", "'" + text + "'");
+}
+
+const char* to_string(LabelCompression compression) {
+  return compression == LabelCompression::kSmall ? "small" : "fast";
 }
 
 void write_label_exr(const fs::path& file, const LabelImage& labels, const LabelExtent& extent,
@@ -787,17 +802,17 @@ LabelImage read_label_exr(const fs::path& file, int expected_width, int expected
     if (!in.isComplete()) {
       throw_input_error(where, "", "a complete OpenEXR file", "missing scan lines (truncated?)");
     }
-    labels.resize(width, height);
+    // Version 2 stores no residuals: derived below with anchors, empty without.
+    labels.resize(width, height, format == LabelFormat::kPlain);
     if (format == LabelFormat::kPlain) {
       std::array<char*, kChannels.size()> bases{};
       for (size_t i = 0; i < kChannels.size(); ++i) bases[i] = channel_data(labels, i);
       in.setFrameBuffer(frame_buffer(bases.data(), width));
       in.readPixels(data.min.y, data.max.y);
     } else {
-      for (auto* map : {&labels.res_x, &labels.res_y, &labels.res_z}) map->clear();
       read_compact_pixels(in, data, labels);
+      if (anchors) derive_residuals(labels, anchors);
     }
-    if (format == LabelFormat::kCompact && anchors) derive_residuals(labels, anchors);
   } catch (const Error&) {
     throw;
   } catch (const std::exception& exception) {

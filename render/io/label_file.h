@@ -40,7 +40,8 @@ struct LabelImage {
   std::vector<uint32_t> region;  // 1 + anchor index, 0 = none
   std::vector<float> res_x, res_y, res_z;
 
-  void resize(int w, int h);  // zero-fills every map
+  /// Zero-fills every map; without `residuals` the residual maps are left empty.
+  void resize(int w, int h, bool residuals = true);
   /// True when the image is w x h and every map holds w * h pixels; the residual maps may be
   /// empty instead (a version-2 file read without anchors).
   bool has_size(int w, int h) const;
@@ -74,6 +75,10 @@ LabelFormat parse_label_format(int version, const std::string& where);
 /// `labels --label-compression small`: about a fifth smaller on frames with floors and walls, at
 /// 2.5 times the encoding time). Version 1 is always written with the runs-only deflate.
 enum class LabelCompression { kFast, kSmall };
+/// "fast" or "small" -> the encoder; throws rdpn::Error naming `where` for anything else.
+LabelCompression parse_label_compression(const std::string& text, const std::string& where);
+/// The encoder's name: "fast" or "small".
+const char* to_string(LabelCompression compression);
 
 /// The anchors of the object that instance `instance` (gt index + 1) shows; null when there is
 /// no such instance.

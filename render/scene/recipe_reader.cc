@@ -338,9 +338,9 @@ void read_render(const Ctx& ctx, const YAML::Node& node, Recipe& r) {
   int label_version = static_cast<int>(s.label_format);
   read_int(ctx, path, node, "label_version", label_version, 1, 2);
   s.label_format = parse_label_format(label_version, join(path, "label_version"));
-  std::string compression = s.label_compression == LabelCompression::kSmall ? "small" : "fast";
+  std::string compression = to_string(s.label_compression);
   read_choice(ctx, path, node, "label_compression", compression, {"fast", "small"});
-  s.label_compression = compression == "small" ? LabelCompression::kSmall : LabelCompression::kFast;
+  s.label_compression = parse_label_compression(compression, join(path, "label_compression"));
   std::string pixels = pixel_convention_name(s.bop_pixels);
   read_choice(ctx, path, node, "pixel_convention", pixels, {"opencv", "bop-toolkit"});
   s.bop_pixels = parse_pixel_convention(pixels, join(path, "pixel_convention"));

@@ -1,10 +1,11 @@
 #!/usr/bin/env bash
 # Label file sizes on lmo_pbr frames (issue 21; needs ../shared/data/lmo): the same scenes of
-# scenes/lmo_pbr.yaml rendered three times, with render.label_version 1 (plain), 2 (compact, the
-# default) and 2 with label_compression small, then scripts/compare_label_versions.py: bytes
-# per frame of each and their ratio, and every map of every version-2 file against version 1,
-# bit for bit (decoded by an independent numpy reader, the residuals derived in numpy float32
-# from anchors.json).
+# scenes/lmo_pbr.yaml rendered five times, with render.label_version 1 (plain), 2 (compact,
+# depth everywhere) and 3 (compact, depth inside the silhouettes: the default), each compact one
+# with label_compression fast and small, then scripts/compare_label_versions.py: bytes per
+# frame of each and their ratio, and every map of every compact file against version 1, bit for
+# bit (decoded by an independent numpy reader, the residuals derived in numpy float32 from
+# anchors.json; version 3's depth against version 1's inside the mask/ silhouettes, 0 outside).
 #   scripts/bench_label_files.sh [scenes=1] [threads=2]
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -16,7 +17,7 @@ work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
 last=$(( ${1:-1} - 1 ))
 threads="${2:-2}"
-for setting in "1 fast" "2 fast" "2 small"; do
+for setting in "1 fast" "2 fast" "2 small" "3 fast" "3 small"; do
   set -- $setting
   name="v$1_$2"
   sed "s/^render:\$/render:\n  label_version: $1\n  label_compression: $2/" scenes/lmo_pbr.yaml \
@@ -27,7 +28,10 @@ for setting in "1 fast" "2 fast" "2 small"; do
   echo "version $1, label_compression $2: scenes 0..$last rendered and written in" \
     "$(echo "$(date +%s.%N) - $start" | bc) s"
 done
-for compression in fast small; do
-  echo "== version 1 against version 2, label_compression $compression"
-  /usr/bin/python3 scripts/compare_label_versions.py "$work/v1_fast" "$work/v2_$compression" train_pbr
+for version in 2 3; do
+  for compression in fast small; do
+    echo "== version 1 against version $version, label_compression $compression"
+    /usr/bin/python3 scripts/compare_label_versions.py "$work/v1_fast" \
+      "$work/v${version}_$compression" train_pbr
+  done
 done

@@ -58,14 +58,15 @@ Command add_labels_command(CLI::App& app) {
   command->add_flag("--overwrite", l.overwrite, "Replace existing label files of the split");
   command
       ->add_option("--label-version", args->label_version,
-                   "labels/*.exr version: 2 (compact: residuals derived from obj and the "
-                   "anchors, floats delta-coded; about a third of version 1's size) or 1 "
-                   "(plain: every map as its own float channel)")
+                   "labels/*.exr version: 3 (compact: residuals derived from obj and the "
+                   "anchors, floats delta-coded, depth kept inside the objects' silhouettes), 2 "
+                   "(compact, depth everywhere) or 1 (plain: every map as its own float channel)")
       ->capture_default_str();
   command
-      ->add_option("--label-compression", args->label_compression,
-                   "version 2's encoder: fast (runs-only deflate) or small (libdeflate, about a "
-                   "fifth smaller on frames with floors and walls, 2.5x the encoding time)")
+      ->add_option(
+          "--label-compression", args->label_compression,
+          "the compact versions' encoder: fast (runs-only deflate) or small (libdeflate, about a "
+          "fifth smaller on frames with floors and walls, 2.5x the encoding time)")
       ->capture_default_str();
   command->add_option("--threads", args->threads, "Worker threads (0: all cores)")
       ->capture_default_str();

@@ -60,6 +60,7 @@ struct ImageBuffers {
   std::vector<cv::Rect> visible_box;  // per visible mask: where it may be non-zero
   std::vector<float> measured;        // the depth bop19 compares with, mm
   GrayPng depth_png;                  // the depth PNG's decoding buffers
+  std::vector<uint8_t> depth_region;  // label version 3: where the file keeps the depth
 };
 
 void write_marker(const fs::path& file) {
@@ -399,8 +400,12 @@ LabelsRunSummary DatasetLabeler::run(Progress* progress) {
         write_mask_png(scene.paths.mask_visib(im_id, gt_id), visible[gt_id], visible_box[gt_id]);
       });
       // Last: the image is complete.
+      if (options_.label_format == LabelFormat::kCompactSilhouetteDepth) {
+        silhouette_union(frame.amodal, frame.labels.width, frame.labels.height,
+                         owned->depth_region);
+      }
       write_label_exr(scene.paths.labels(im_id), frame.labels, frame.extent, options_.label_format,
-                      options_.label_compression);
+                      options_.label_compression, owned->depth_region);
       (options_.visibility == VisibilityMode::kBop19 ? bop19 : partition).fetch_add(1);
     }
     buffers.give(std::move(owned));

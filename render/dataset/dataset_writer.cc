@@ -71,8 +71,15 @@ std::vector<GtInfo> write_frame_files(const ScenePaths& paths, const FrameRecord
   }
   if (options.write_labels) {
     writes.emplace_back([&] {
+      // Version 3 keeps the depth inside the label pass's own silhouettes (its pixel centres).
+      std::vector<uint8_t> depth_region;
+      if (options.label_format == LabelFormat::kCompactSilhouetteDepth) {
+        RDPN_CHECK(static_cast<int>(frame.rendered.amodal.size()) == count)
+            << "the label pass's amodal silhouettes are missing";
+        silhouette_union(frame.rendered.amodal, labels.width, labels.height, depth_region);
+      }
       write_label_exr(paths.labels(frame.im_id), labels, {}, options.label_format,
-                      options.label_compression);
+                      options.label_compression, depth_region);
     });
   }
   for (int gt_id = 0; gt_id < count; ++gt_id) {

@@ -22,6 +22,23 @@ PixelRect in_image_box(const AmodalSilhouette& amodal, int width, int height) {
   return rect;
 }
 
+void silhouette_union(const std::vector<AmodalSilhouette>& amodal, int width, int height,
+                      std::vector<uint8_t>& region) {
+  region.assign(static_cast<size_t>(width) * height, 0);
+  for (const AmodalSilhouette& silhouette : amodal) {
+    RDPN_CHECK(silhouette.mask.rows == height && silhouette.mask.cols == width &&
+               silhouette.mask.type() == CV_8U)
+        << "amodal silhouette of " << silhouette.mask.cols << " x " << silhouette.mask.rows
+        << ", not " << width << " x " << height;
+    const PixelRect rect = in_image_box(silhouette, width, height);
+    for (int v = rect.v0; v < rect.v1; ++v) {
+      const uint8_t* inside = silhouette.mask.ptr<uint8_t>(v);
+      uint8_t* out = region.data() + static_cast<size_t>(v) * width;
+      for (int u = rect.u0; u < rect.u1; ++u) out[u] |= inside[u] != 0;
+    }
+  }
+}
+
 cv::Rect to_cv_rect(const PixelRect& rect) {
   return rect.empty() ? cv::Rect() : cv::Rect(rect.u0, rect.v0, rect.width(), rect.height());
 }

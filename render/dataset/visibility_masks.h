@@ -3,6 +3,7 @@
 // dataset_labels.h): visible masks by bop_toolkit's bop19 rule or by the instance-id partition
 // of the label pass, and the scene_gt_info entries they give. Masks are CV_8U images of the
 // frame's size, 255 = visible, one per GT instance in scene_gt order; depths in mm, row-major.
+#include <cstdint>
 #include <opencv2/core.hpp>
 #include <vector>
 
@@ -51,6 +52,12 @@ std::vector<GtInfo> frame_gt_info(const std::vector<AmodalSilhouette>& amodal, i
 std::vector<cv::Mat> partition_masks(const LabelImage& labels, int instance_count);
 /// The same into `masks` (instance_count of them; masks of the right size are reused).
 void partition_masks(const LabelImage& labels, int instance_count, std::vector<cv::Mat>& masks);
+
+/// The union of the amodal silhouettes of a width x height frame into `region`: one byte per
+/// pixel, row-major, 1 inside some instance's silhouette, 0 elsewhere (version 3's depth region
+/// of label_file.h). `region` is resized and rewritten; only the silhouettes' boxes are read.
+void silhouette_union(const std::vector<AmodalSilhouette>& amodal, int width, int height,
+                      std::vector<uint8_t>& region);
 
 // --- the working-memory variants of the labels job (DatasetLabeler) ---------------------------
 

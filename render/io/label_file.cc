@@ -528,7 +528,10 @@ std::array<const float*, kCodedMaps.size()> coded_maps(const LabelImage& labels)
   return {labels.depth_mm.data(), labels.obj_x.data(), labels.obj_y.data(), labels.obj_z.data()};
 }
 
-std::string encode_compact_label_exr(const LabelImage& labels, LabelCompression compression) {
+/// Versions 2 and 3 (`format`); version 3 codes the depth map as 0 where depth_region[i] is 0.
+std::string encode_compact_label_exr(const LabelImage& labels, LabelFormat format,
+                                     LabelCompression compression,
+                                     const std::vector<uint8_t>& depth_region) {
   const int width = labels.width, height = labels.height;
   // Name order: depth.dhi, depth.dlo, instance, obj.X.dhi, ..., obj.Z.dlo, region.
   const auto& names = coded_channel_names();
@@ -543,22 +546,27 @@ std::string encode_compact_label_exr(const LabelImage& labels, LabelCompression 
   const auto floats = coded_maps(labels);
   std::string file;
   ByteWriter out(file);
-  write_header(out, channels, width, height, static_cast<int>(LabelFormat::kCompact));
+  write_header(out, channels, width, height, static_cast<int>(format));
+  const uint8_t* keep_depth =
+      format == LabelFormat::kCompactSilhouetteDepth ? depth_region.data() : nullptr;
   const size_t w = static_cast<size_t>(width);
   const size_t line_bytes = w * (2 * 2 * kCodedMaps.size() + 4 * kCompactUintMaps.size());
   return assemble_file(std::move(file), height, [&](int y0, int y1, std::string& data) {
     thread_local std::vector<uint8_t> bytes;
     bytes.resize(line_bytes * static_cast<size_t>(y1 - y0));
     uint8_t* at = bytes.data();
-    // One row of map m as its two coded channels: the high halves, then the low halves.
-    auto put_coded = [&](size_t m, size_t y) {
+    // One row of map m as its two coded channels: the high halves, then the low halves; where
+    // `keep` is given, its zeros code the value 0.
+    auto put_coded = [&](size_t m, size_t y, const uint8_t* keep) {
       const float* row = floats[m] + y * w;
+      if (keep) keep += y * w;
       uint16_t* hi = reinterpret_cast<uint16_t*>(at);
       uint16_t* lo = hi + w;
       uint32_t before = 0;
       for (size_t u = 0; u < w; ++u) {
         uint32_t bits;
         std::memcpy(&bits, row + u, 4);
+        if (keep && !keep[u]) bits = 0;
         const uint32_t d = bits - before;
         before = bits;
         hi[u] = static_cast<uint16_t>(d >> 16);
@@ -572,9 +580,9 @@ std::string encode_compact_label_exr(const LabelImage& labels, LabelCompression 
     };
     for (int y = y0; y < y1; ++y) {
       const size_t row = static_cast<size_t>(y);
-      put_coded(0, row);
+      put_coded(0, row, keep_depth);
       put_uint(labels.instance, row);
-      for (size_t m = 1; m < kCodedMaps.size(); ++m) put_coded(m, row);
+      for (size_t m = 1; m < kCodedMaps.size(); ++m) put_coded(m, row, nullptr);
       put_uint(labels.region, row);
     }
     zip_chunk_of_bytes(bytes.data(), bytes.size(), compression, data);
@@ -616,7 +624,10 @@ bool LabelImage::has_size(int w, int h) const {
 LabelFormat parse_label_format(int version, const std::string& where) {
   if (version == 1) return LabelFormat::kPlain;
   if (version == 2) return LabelFormat::kCompact;
-  throw_input_error(where, "label version", "1 (plain) or 2 (compact)", std::to_string(version));
+  if (version == 3) return LabelFormat::kCompactSilhouetteDepth;
+  throw_input_error(where, "label version",
+                    "1 (plain), 2 (compact) or 3 (compact, depth inside the silhouettes)",
+                    std::to_string(version));
 }
 
 LabelCompression parse_label_compression(const std::string& text, const std::string& where) {
@@ -630,12 +641,18 @@ const char* to_string(LabelCompression compression) {
 }
 
 void write_label_exr(const fs::path& file, const LabelImage& labels, const LabelExtent& extent,
-                     LabelFormat format, LabelCompression compression) {
+                     LabelFormat format, LabelCompression compression,
+                     const std::vector<uint8_t>& depth_region) {
   check_sizes(labels, format);
   check_extent(labels, extent);
-  write_file_atomic(file, format == LabelFormat::kPlain
-                              ? encode_plain_label_exr(labels, extent)
-                              : encode_compact_label_exr(labels, compression));
+  RDPN_CHECK(format != LabelFormat::kCompactSilhouetteDepth ||
+             depth_region.size() == labels.pixel_count())
+      << "version 3 needs the depth region of all " << labels.pixel_count() << " pixels, got "
+      << depth_region.size();
+  write_file_atomic(file,
+                    format == LabelFormat::kPlain
+                        ? encode_plain_label_exr(labels, extent)
+                        : encode_compact_label_exr(labels, format, compression, depth_region));
 }
 
 namespace {
@@ -650,10 +667,11 @@ LabelFormat format_of(const Imf::Header& header, const std::string& where) {
     return LabelFormat::kPlain;
   }
   const int version = attribute->value();
-  if (version != 2) {
-    throw_input_error(where, kVersionAttribute, "1 (no attribute) or 2", std::to_string(version));
+  if (version != 2 && version != 3) {
+    throw_input_error(where, kVersionAttribute, "1 (no attribute), 2 or 3",
+                      std::to_string(version));
   }
-  return LabelFormat::kCompact;
+  return static_cast<LabelFormat>(version);
 }
 
 void check_channel(const Imf::ChannelList& channels, const std::string& where, const char* name,
@@ -674,7 +692,8 @@ void check_channel(const Imf::ChannelList& channels, const std::string& where, c
   }
 }
 
-/// Version 2's pixels: the uint maps as they are, each coded float map summed back along its rows.
+/// Version 2's and 3's pixels: the uint maps as they are, each coded float map summed back along
+/// its rows.
 void read_compact_pixels(Imf::InputFile& in, const Imath::Box2i& window, LabelImage& labels) {
   const size_t w = static_cast<size_t>(labels.width), n = labels.pixel_count();
   const auto& names = coded_channel_names();
@@ -708,9 +727,9 @@ void read_compact_pixels(Imf::InputFile& in, const Imath::Box2i& window, LabelIm
   }
 }
 
-/// Version 2's residual maps: obj - anchor[region - 1] of each labelled pixel's object, in float
-/// (what the label pass computes and version 1 stores); 0 where instance is 0, NaN where the
-/// instance has no anchors or the region is not one of them (what `verify` reports).
+/// The compact versions' residual maps: obj - anchor[region - 1] of each labelled pixel's object,
+/// in float (what the label pass computes and version 1 stores); 0 where instance is 0, NaN where
+/// the instance has no anchors or the region is not one of them (what `verify` reports).
 void derive_residuals(LabelImage& labels, const InstanceAnchors& anchors) {
   const size_t n = labels.pixel_count();
   for (auto* map : {&labels.res_x, &labels.res_y, &labels.res_z}) map->assign(n, 0.0f);
@@ -802,7 +821,7 @@ LabelImage read_label_exr(const fs::path& file, int expected_width, int expected
     if (!in.isComplete()) {
       throw_input_error(where, "", "a complete OpenEXR file", "missing scan lines (truncated?)");
     }
-    // Version 2 stores no residuals: derived below with anchors, empty without.
+    // The compact versions store no residuals: derived below with anchors, empty without.
     labels.resize(width, height, format == LabelFormat::kPlain);
     if (format == LabelFormat::kPlain) {
       std::array<char*, kChannels.size()> bases{};

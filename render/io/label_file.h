@@ -19,6 +19,13 @@
 //   The residual maps are not stored: obj - anchor[region - 1] in float, with the anchors of the
 //   instance's object, is what version 1 stores, bit for bit.
 //
+// Version 3 (int attribute rdpnLabelVersion = 3): version 2's channels and coding, with the depth
+// map kept only inside the union of the instances' amodal silhouettes (mask/ of the same frame
+// under the OpenCV pixel convention) and 0 outside: where no annotated object projects, the
+// depth of the floor and the walls (about 40 % of a version-2 file of an lmo_pbr frame) is not
+// stored. Every labelled pixel, and every pixel where an object is hidden by other geometry
+// (what `verify` reads to tell occluders), keeps version 1's depth bit for bit.
+//
 // Labels come from one ray through each pixel centre: never filtered or anti-aliased.
 #include <cstddef>
 #include <cstdint>
@@ -63,13 +70,17 @@ struct LabelExtent {
 };
 
 /// The versions of the label file (above).
-enum class LabelFormat { kPlain = 1, kCompact = 2 };
+enum class LabelFormat { kPlain = 1, kCompact = 2, kCompactSilhouetteDepth = 3 };
 /// What `scenes` and `labels` write unless told otherwise.
-inline constexpr LabelFormat kDefaultLabelFormat = LabelFormat::kCompact;
-/// "1" or "2" -> the format; throws rdpn::Error naming `where` for anything else.
+inline constexpr LabelFormat kDefaultLabelFormat = LabelFormat::kCompactSilhouetteDepth;
+/// True for the versions that code the float maps and derive the residuals (2 and 3).
+inline bool is_compact(LabelFormat format) {
+  return format != LabelFormat::kPlain;
+}
+/// 1, 2 or 3 -> the format; throws rdpn::Error naming `where` for anything else.
 LabelFormat parse_label_format(int version, const std::string& where);
 
-/// How hard the writer compresses a version-2 file (the file decodes the same either way):
+/// How hard the writer compresses a version-2 or -3 file (the file decodes the same either way):
 /// kFast, a runs-only deflate (the default of `scenes` and `labels`, which write the same bytes
 /// for the same frame), or kSmall, libdeflate's LZ77 (`render.label_compression: small`,
 /// `labels --label-compression small`: about a fifth smaller on frames with floors and walls, at
@@ -85,16 +96,19 @@ const char* to_string(LabelCompression compression);
 using InstanceAnchors = std::function<const AnchorSet*(uint32_t instance)>;
 
 /// Writes `labels` atomically as described above. A known `extent` must describe `labels` (it
-/// lets the encoder skip the zeros outside it); the file does not depend on it. kCompact ignores
-/// the residual maps (they may be empty).
+/// lets the encoder skip the zeros outside it); the file does not depend on it. The compact
+/// versions ignore the residual maps (they may be empty). Version 3 needs `depth_region`: one
+/// byte per pixel, row-major, non-zero inside the union of the instances' silhouettes (where
+/// the depth map is stored); the other versions ignore it.
 void write_label_exr(const std::filesystem::path& file, const LabelImage& labels,
                      const LabelExtent& extent = {}, LabelFormat format = LabelFormat::kPlain,
-                     LabelCompression compression = LabelCompression::kFast);
+                     LabelCompression compression = LabelCompression::kFast,
+                     const std::vector<uint8_t>& depth_region = {});
 
-/// Reads a label file of either version; throws rdpn::Error naming the file and the channel that
+/// Reads a label file of any version; throws rdpn::Error naming the file and the channel that
 /// is missing or of the wrong type, for a missing, truncated or non-EXR file, for an unknown
 /// version, and for a data window that is not the display window starting at (0, 0). A
-/// version-2 file's residual maps are derived with `anchors` (NaN at pixels whose instance has
+/// compact file's residual maps are derived with `anchors` (NaN at pixels whose instance has
 /// no anchors or whose region is not one of them: `verify` reports those), or left empty
 /// without them.
 LabelImage read_label_exr(const std::filesystem::path& file, const InstanceAnchors& anchors = {});

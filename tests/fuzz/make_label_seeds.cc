@@ -1,8 +1,10 @@
 // Writes the seed corpus of fuzz_label_exr (tests/fuzz/corpus/label_exr/) into the folder given as
 // the only argument: small label files as write_label_exr writes them. Run once by hand:
 //   build-fuzz/tests/fuzz/rdpn_fuzz_label_seeds tests/fuzz/corpus/label_exr
+#include <cstdint>
 #include <cstdio>
 #include <filesystem>
+#include <vector>
 
 #include "render/io/label_file.h"
 
@@ -42,6 +44,16 @@ int main(int argc, char** argv) {
   rdpn::write_label_exr(dir / "1x1_empty.exr", labels(1, 1, 0, 0, 0, 0));
   rdpn::write_label_exr(dir / "4x3_compact.exr", labels(4, 3, 1, 3, 0, 2), {},
                         rdpn::LabelFormat::kCompact);
+  // Version 3: depth on the background too, kept only inside a region wider than the instance.
+  rdpn::LabelImage floor = labels(6, 4, 2, 4, 1, 3);
+  std::vector<uint8_t> region(floor.pixel_count(), 0);
+  for (size_t i = 0; i < region.size(); ++i) {
+    if (floor.depth_mm[i] == 0) floor.depth_mm[i] = 900.0f - static_cast<float>(i);
+    region[i] = i % 6 >= 1 && i % 6 < 5;
+  }
+  rdpn::write_label_exr(dir / "6x4_silhouette_depth.exr", floor, {},
+                        rdpn::LabelFormat::kCompactSilhouetteDepth, rdpn::LabelCompression::kFast,
+                        region);
   const rdpn::LabelImage wide = labels(24, 20, 5, 19, 3, 17);
   rdpn::LabelExtent extent;
   for (int v = 0; v < wide.height; ++v) {

@@ -12,7 +12,9 @@
 #include <chrono>
 #include <cmath>
 #include <cstdlib>
+#include <cstring>
 #include <fstream>
+#include <iostream>
 #include <map>
 #include <random>
 #include <sstream>
@@ -285,8 +287,57 @@ TEST_F(RecipeDataset, NoiseFreeOutputPassesVerifyAndNoiseStaysOutOfTheLabels) {
   EXPECT_EQ(a.depth_mm, b.depth_mm);
   const std::vector<float> png = read_depth_mm(noisy.depth(0), 0.1, 64, 48);
   int differ = 0;
-  for (size_t i = 0; i < png.size(); ++i) differ += std::abs(png[i] - b.depth_mm[i]) > 0.1f;
+  for (size_t i = 0; i < png.size(); ++i) {
+    differ += b.depth_mm[i] > 0 && std::abs(png[i] - b.depth_mm[i]) > 0.1f;
+  }
   EXPECT_GT(differ, 20);
+}
+
+// Label file version 3 (the default) keeps version 2's depth bit for bit inside the union of the
+// instances' silhouettes (mask/, OpenCV pixel centres) and 0 outside, where the floor, the walls
+// and the distractors are; every other map is version 2's.
+TEST_F(RecipeDataset, VersionThreeKeepsTheDepthInsideTheSilhouettes) {
+  std::string text = kRecipe;
+  text.replace(text.find("scenes: 4"), 9, "scenes: 2");
+  const std::string spp = "render: {spp: 2}";
+  write_recipe(
+      std::string(text).replace(text.find(spp), spp.size(), "render: {spp: 2, label_version: 2}"),
+      "v2.yaml");
+  ASSERT_EQ(run(scenes(dir_ / "v3", "")), 0);
+  ASSERT_EQ(
+      run("scenes --recipe " + (dir_ / "v2.yaml").string() + " --out " + (dir_ / "v2").string()),
+      0);
+  size_t kept_background = 0, dropped = 0, frames = 0;
+  for (int scene = 0; scene < 2; ++scene) {
+    const ScenePaths v2{dir_ / "v2" / "train_pbr" / zero_padded6(scene)};
+    const ScenePaths v3{dir_ / "v3" / "train_pbr" / zero_padded6(scene)};
+    const auto gt = read_scene_gt(v3.scene_gt());
+    for (const auto& [im_id, instances] : gt) {
+      ASSERT_EQ(label_file_format(v3.labels(im_id)), LabelFormat::kCompactSilhouetteDepth);
+      const LabelImage a = read_label_exr(v2.labels(im_id)), b = read_label_exr(v3.labels(im_id));
+      ASSERT_TRUE(b.has_size(64, 48));
+      std::vector<uint8_t> inside(b.pixel_count(), 0);
+      for (size_t g = 0; g < instances.size(); ++g) {
+        const cv::Mat mask = read_image(v3.mask(im_id, static_cast<int>(g)));
+        for (size_t i = 0; i < inside.size(); ++i) inside[i] |= mask.data[i] != 0;
+      }
+      EXPECT_EQ(a.instance, b.instance);
+      EXPECT_EQ(a.region, b.region);
+      EXPECT_TRUE(a.obj_x == b.obj_x && a.obj_y == b.obj_y && a.obj_z == b.obj_z);
+      for (size_t i = 0; i < inside.size(); ++i) {
+        const float expected = inside[i] ? a.depth_mm[i] : 0.0f;
+        ASSERT_EQ(std::memcmp(&b.depth_mm[i], &expected, 4), 0)
+            << v3.labels(im_id) << " pixel " << i << ": " << b.depth_mm[i] << " vs " << expected;
+        kept_background += inside[i] && a.instance[i] == 0;
+        dropped += !inside[i] && a.depth_mm[i] > 0;
+      }
+      ++frames;
+    }
+  }
+  EXPECT_EQ(frames, 4u);
+  EXPECT_GT(dropped, 1000u) << "no floor or wall depth was dropped: the test shows nothing";
+  std::cout << "version 3: " << dropped << " background depths dropped, " << kept_background
+            << " kept where geometry hides an instance\n";
 }
 
 // Two runs on one folder: a scene whose lock another run holds is left to it, untouched, and a

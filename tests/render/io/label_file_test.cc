@@ -487,15 +487,82 @@ TEST(LabelFileCompact, HeaderNamesTheVersionAndTheCodedChannels) {
 }
 
 TEST(LabelFileCompact, UnknownVersionIsAnErrorNamingTheAttribute) {
-  const fs::path file = test::fresh_temp_dir() / "v3.exr";
+  const fs::path file = test::fresh_temp_dir() / "v4.exr";
   write_label_exr(file, consistent_labels(16, 12, 25), {}, LabelFormat::kCompact);
   std::string bytes = read_file(file);
   const size_t at = bytes.find(std::string("rdpnLabelVersion") + '\0' + "int" + '\0');
   ASSERT_NE(at, std::string::npos);
-  bytes[at + 17 + 4 + 4] = 3;  // name, type, size, then the value's low byte
+  bytes[at + 17 + 4 + 4] = 4;  // name, type, size, then the value's low byte
   test::write_text(file, bytes);
   EXPECT_EQ(test::error_of([&] { read_label_exr(file); }),
-            file.string() + ": rdpnLabelVersion: expected 1 (no attribute) or 2, found 3");
+            file.string() + ": rdpnLabelVersion: expected 1 (no attribute), 2 or 3, found 4");
+}
+
+// --- version 3 (compact, depth inside the silhouettes) --------------------------------------
+
+/// A depth region of `labels`: every labelled pixel, and a band of background columns
+/// [width / 3, width / 2) (as where an object is hidden by a floor), nothing else.
+std::vector<uint8_t> test_depth_region(const LabelImage& labels) {
+  std::vector<uint8_t> region(labels.pixel_count(), 0);
+  for (size_t i = 0; i < region.size(); ++i) {
+    const int u = static_cast<int>(i % labels.width);
+    region[i] = labels.instance[i] != 0 || (u >= labels.width / 3 && u < labels.width / 2);
+  }
+  return region;
+}
+
+TEST(LabelFileSilhouetteDepth, KeepsTheDepthInsideTheRegionBitForBitAndZeroOutside) {
+  const fs::path dir = test::fresh_temp_dir();
+  for (const auto& [w, h] : {std::pair{64, 48}, std::pair{1, 1}, std::pair{641, 17}}) {
+    const LabelImage labels = consistent_labels(w, h, 31);
+    const std::vector<uint8_t> region = test_depth_region(labels);
+    for (const LabelCompression compression : {LabelCompression::kFast, LabelCompression::kSmall}) {
+      write_label_exr(dir / "l.exr", labels, {}, LabelFormat::kCompactSilhouetteDepth, compression,
+                      region);
+      EXPECT_EQ(label_file_format(dir / "l.exr"), LabelFormat::kCompactSilhouetteDepth);
+      const LabelImage read = read_label_exr(dir / "l.exr", w, h, kTestAnchors);
+      LabelImage expected = labels;
+      size_t dropped = 0;
+      for (size_t i = 0; i < region.size(); ++i) {
+        if (!region[i]) {
+          dropped += expected.depth_mm[i] != 0.0f;
+          expected.depth_mm[i] = 0.0f;
+        }
+      }
+      expect_equal_labels(read, expected);
+      if (w > 1) {
+        EXPECT_GT(dropped, 0u) << "the test drops no depth at " << w << " x " << h;
+      }
+    }
+  }
+}
+
+TEST(LabelFileSilhouetteDepth, IsSmallerThanVersionTwoWhereTheBackgroundHasDepth) {
+  const fs::path dir = test::fresh_temp_dir();
+  const LabelImage labels = consistent_labels(160, 120, 32);
+  write_label_exr(dir / "v2.exr", labels, {}, LabelFormat::kCompact);
+  write_label_exr(dir / "v3.exr", labels, {}, LabelFormat::kCompactSilhouetteDepth,
+                  LabelCompression::kFast, test_depth_region(labels));
+  EXPECT_LT(fs::file_size(dir / "v3.exr"), fs::file_size(dir / "v2.exr"));
+}
+
+TEST(LabelFileSilhouetteDepth, HeaderNamesVersionThreeAndTheRegionIsRequired) {
+  const fs::path file = test::fresh_temp_dir() / "000000.exr";
+  const LabelImage labels = consistent_labels(32, 24, 33);
+  write_label_exr(file, labels, {}, LabelFormat::kCompactSilhouetteDepth, LabelCompression::kFast,
+                  test_depth_region(labels));
+  const std::string bytes = read_file(file);
+  const size_t at = bytes.find(std::string("rdpnLabelVersion") + '\0' + "int" + '\0');
+  ASSERT_NE(at, std::string::npos);
+  EXPECT_EQ(bytes[at + 17 + 4 + 4], 3);
+  const fs::path other = file.parent_path() / "no_region.exr";
+  EXPECT_THROW(write_label_exr(other, labels, {}, LabelFormat::kCompactSilhouetteDepth),
+               InternalError);
+  EXPECT_FALSE(fs::exists(other));
+  EXPECT_EQ(parse_label_format(3, "x"), LabelFormat::kCompactSilhouetteDepth);
+  EXPECT_EQ(test::error_of([] { parse_label_format(4, "recipe.yaml: render.label_version"); }),
+            "recipe.yaml: render.label_version: label version: expected 1 (plain), 2 (compact) or "
+            "3 (compact, depth inside the silhouettes), found 4");
 }
 
 TEST(LabelFileCompact, MissingCodedChannelIsAnError) {

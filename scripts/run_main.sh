@@ -2,12 +2,15 @@
 # The main job on the bundled default, end to end: set-up and build, the object database of
 # assets/, a training split and a held-out test split rendered with exact labels
 # (scenes/small.yaml and scenes/small_test.yaml: other seed, other scenes), their verification,
-# a bounded `cpu`-preset training run, its evaluation (and the trivial baseline's, for a floor),
+# a bounded `cpu`-preset training run (train/configs/main_job.yaml: a head phase on exact maps,
+# then end-to-end steps), its evaluation (the pose head on the network's own maps, the same head
+# on exact maps as a diagnostic, the depth fit with ICP, and the trivial baseline for a floor),
 # and one report page: report/index.md.
 #   OUT (default out/)        data, training run and evaluations
 #   REPORT (default report/)  the report page and its pictures
 #   SEED                      master seed of the training split (default 1)
-#   TRAIN_STEPS               training steps (default 200: about 6 minutes on two idle cores)
+#   HEAD_STEPS                head-phase steps of 32 samples (default 2000: about 2.5 minutes)
+#   TRAIN_STEPS               end-to-end steps of 8 samples (default 200: about 1.5 minutes)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 start=$SECONDS
@@ -16,6 +19,7 @@ BUILD_DIR="${RDPN_BUILD_DIR:-build}"
 OUT="${OUT:-out}"
 REPORT="${REPORT:-report}"
 STEPS="${TRAIN_STEPS:-200}"
+HEAD_STEPS="${HEAD_STEPS:-2000}"
 RENDER="$BUILD_DIR/render/rdpn-render"
 TRAIN="$BUILD_DIR/train/rdpn-train"
 build_done=$SECONDS
@@ -35,18 +39,21 @@ mkdir -p "$REPORT"
 "$RENDER" preview --dataset "$OUT/dataset" --split train_pbr --out "$REPORT/contact_sheet.png"
 "$RENDER" verify --dataset "$OUT/dataset" --split train_pbr --report "$REPORT/verify"
 
-echo "== training RDPN (cpu preset) for $STEPS steps -> $OUT/train"
+echo "== training RDPN (cpu preset): $HEAD_STEPS head-phase steps, $STEPS end-to-end -> $OUT/train"
 rm -rf "$OUT/train"
 train_start=$SECONDS
-"$TRAIN" fit --config train/configs/cpu_small.yaml \
+"$TRAIN" fit --config train/configs/main_job.yaml \
   --set "data.splits=[$OUT/dataset/train_pbr]" --set "train.steps=$STEPS" \
-  --set train.checkpoint_every=50 --out "$OUT/train"
+  --set "head.steps=$HEAD_STEPS" --set train.checkpoint_every=50 --out "$OUT/train"
 train_seconds=$(( SECONDS - train_start ))
 cp "$OUT/train/losses.png" "$REPORT/losses.png"
 
-echo "== evaluating on the held-out split -> $REPORT/eval, $REPORT/eval_fit_icp, $REPORT/eval_baseline"
+echo "== evaluating on the held-out split -> $REPORT/eval, $REPORT/eval_exact_maps," \
+  "$REPORT/eval_fit_icp, $REPORT/eval_baseline"
 "$TRAIN" eval --checkpoint "$OUT/train/checkpoint.pt" --dataset "$OUT/dataset" --split test_pbr \
   --out "$REPORT/eval" --quiet
+"$TRAIN" eval --checkpoint "$OUT/train/checkpoint.pt" --dataset "$OUT/dataset" --split test_pbr \
+  --out "$REPORT/eval_exact_maps" --quiet --head-maps exact --no-vsd --overlays 4
 "$TRAIN" eval --checkpoint "$OUT/train/checkpoint.pt" --dataset "$OUT/dataset" --split test_pbr \
   --out "$REPORT/eval_fit_icp" --quiet --pose fit --icp --overlays 4
 "$TRAIN" eval --baseline "$OUT/dataset/train_pbr" --dataset "$OUT/dataset" --split test_pbr \
@@ -58,7 +65,8 @@ echo "== evaluating on the held-out split -> $REPORT/eval, $REPORT/eval_fit_icp,
   echo "Data: \`scenes/small.yaml\` (training, $(ls "$OUT/dataset/train_pbr" | wc -l) scenes) and"
   echo "\`scenes/small_test.yaml\` (held-out test, $(ls "$OUT/dataset/test_pbr" | wc -l) scenes) of the"
   echo "bundled \`assets/\` models, in \`$OUT/dataset\`. Wall time: set-up and build $build_done s,"
-  echo "training $train_seconds s ($STEPS steps of 8 samples), everything $(( SECONDS - start )) s."
+  echo "training $train_seconds s ($HEAD_STEPS head-phase steps of 32 samples, $STEPS end-to-end"
+  echo "steps of 8), everything $(( SECONDS - start )) s."
   echo
   echo "## The training data"
   echo
@@ -74,11 +82,11 @@ echo "== evaluating on the held-out split -> $REPORT/eval, $REPORT/eval_fit_icp,
   echo
   sed -n '/^| check/,/^$/p' "$REPORT/verify/index.md"
   echo
-  echo "## Training (cpu preset, $STEPS steps)"
+  echo "## Training (cpu preset: $HEAD_STEPS head-phase steps, then $STEPS end-to-end)"
   echo
   echo "![loss curves](losses.png)"
   echo
-  echo "## Held-out accuracy: RDPN ($STEPS steps)"
+  echo "## Held-out accuracy: RDPN's pose head on the network's own maps"
   echo
   sed -n '1p' "$REPORT/eval/metrics.md"
   echo
@@ -89,6 +97,15 @@ echo "== evaluating on the held-out split -> $REPORT/eval, $REPORT/eval_fit_icp,
   echo "Predicted (green) and true (blue) outlines:"
   echo
   echo "![overlays](eval/overlays.jpg)"
+  echo
+  echo "## The same pose head on exact maps (\`--head-maps exact\`, a diagnostic)"
+  echo
+  echo "The head reading the ground truth's rendered maps instead of the decoder's: what the head"
+  echo "phase taught it. The gap to the section above is the decoder's, which a few hundred"
+  echo "end-to-end steps from scratch do not train (see the region and coordinate losses above;"
+  echo "train/RESULTS.md has the hour-long LM-O runs):"
+  echo
+  sed -n '3,$p' "$REPORT/eval_exact_maps/metrics.md"
   echo
   echo "## The same network, its pose fitted to the depth (\`--pose fit --icp\`)"
   echo

@@ -35,7 +35,7 @@ endif()
 # model: the network (ResNet encoder, xyz fusion, decoder, pose head), its options, FLOPs,
 # LibTorch threads.
 rdpn_layer(train/model rdpn_train_model
-  SOURCES model/net.cc model/resnet.cc model/torch_threads.cc
+  SOURCES model/net.cc model/precision.cc model/resnet.cc model/torch_threads.cc
   DEPENDS train/data)
 # training: configuration, dataset index, loader, losses, optimiser, trainer, checkpoints.
 rdpn_layer(train/training rdpn_train_training

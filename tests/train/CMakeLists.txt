@@ -23,6 +23,7 @@ add_executable(rdpn_train_tests
   estimate/dense_pose_fit_test.cc
   eval/eval_test.cc
   model/net_test.cc
+  model/precision_test.cc
   training/checkpoint_test.cc
   training/distributed_test.cc
   training/head_phase_test.cc

@@ -8,6 +8,7 @@
 
 #include "render/util/error.h"
 #include "train/data/pose_encoding.h"
+#include "train/model/precision.h"
 #include "train/model/torch_threads.h"
 #include "train/training/checkpoint.h"
 #include "train/training/head_maps.h"
@@ -53,6 +54,10 @@ NetworkEstimator::NetworkEstimator(const NetworkEstimatorOptions& options) : opt
   config_ = parse_config(info.config_yaml, options.checkpoint.string() + ": config");
   step_ = info.step;
   device_ = parse_device(options.device);
+  precision_ = parse_precision(options.precision, "--precision");
+  if (precision_ == Precision::kBf16 && !device_.is_cpu())
+    throw_input_error("", "--precision", "fp32 with --device " + options.device,
+                      "bf16 (CPU autocast)");
   set_torch_threads(options.threads, 1);
 
   const fs::path models = options.models.empty() ? training_models_folder(config_) : options.models;
@@ -111,7 +116,7 @@ std::vector<PoseResult> NetworkEstimator::estimate(const RgbdImage& image,
     const NetInput input{cpu_input.rgb.to(device_), cpu_input.xyz_fuse.to(device_),
                          cpu_input.xyz_out.to(device_), cpu_input.uv.to(device_),
                          cpu_input.anchors.to(device_)};
-    NetOutput out = net_->forward(input);
+    NetOutput out = forward_in(net_, input, precision_);
     if (options_.head_on_exact_maps) {
       const NetOutput exact = head_on_exact_maps(image, requests, first, last);
       out.rot6d = exact.rot6d;
@@ -169,7 +174,7 @@ NetOutput NetworkEstimator::head_on_exact_maps(const RgbdImage& image,
   const HeadMaps maps =
       make_head_maps(batch.targets, batch.input, neighbours_, config_.model.residual, exact, 0, 0);
   NetOutput out;
-  net_->predict_pose(maps.maps, maps.input, &out);
+  predict_pose_in(net_, maps.maps, maps.input, &out, precision_);
   return out;
 }
 

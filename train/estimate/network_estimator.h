@@ -16,6 +16,7 @@
 #include "train/estimate/dense_pose_fit.h"
 #include "train/estimate/pose_estimator.h"
 #include "train/model/net.h"
+#include "train/model/precision.h"
 #include "train/training/config.h"
 
 namespace rdpn::train {
@@ -26,6 +27,7 @@ struct NetworkEstimatorOptions {
   int threads = 2;                   // torch::set_num_threads
   int batch_size = 8;                // crops per forward pass
   std::string device = "cpu";        // cpu, or cuda in a CUDA build
+  std::string precision = "fp32";    // of the forward pass: fp32, or bf16 (cpu; precision.h)
   DenseFitOptions dense_fit;         // pose head (default), or a 3D-3D fit and / or ICP
   // A diagnostic: the head reads the exact maps of the requests' ground truth (mask, regions,
   // residuals rendered at the true poses of the image's instances, occlusion included; the
@@ -76,6 +78,7 @@ class NetworkEstimator : public PoseEstimator {
   std::unique_ptr<LabelRenderer> exact_renderer_;  // head_on_exact_maps only
   torch::Tensor neighbours_;                       // of the anchors (head_maps.h)
   torch::Device device_{torch::kCPU};
+  Precision precision_ = Precision::kFp32;
   int64_t step_ = 0;
 };
 

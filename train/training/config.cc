@@ -232,7 +232,12 @@ void read_run(Section s, RunConfig& r, int64_t head_steps) {
   s.get("log_every", r.log_every, 1, kInt64Max);
   s.get("out", r.out);
   s.get_choice("device", r.device, {"cpu", "cuda"});
+  s.get_choice("precision", r.precision, {"fp32", "bf16"});
   s.finish();
+  if (r.precision == "bf16" && r.device != "cpu") {
+    yaml::fail(s.context(), "train.precision", s.node()["precision"],
+               "fp32 with train.device " + r.device + " (bf16 is CPU autocast)");
+  }
   if (r.steps + head_steps < 1) {
     yaml::fail(s.context(), "train.steps", s.node()["steps"], ">= 1 (or head.steps >= 1)");
   }
@@ -388,6 +393,7 @@ std::string config_to_yaml(const TrainConfig& c) {
   e << YAML::Key << "log_every" << YAML::Value << r.log_every;
   e << YAML::Key << "out" << YAML::Value << r.out;
   e << YAML::Key << "device" << YAML::Value << r.device;
+  e << YAML::Key << "precision" << YAML::Value << r.precision;
   e << YAML::EndMap;
   e << YAML::EndMap;
   return std::string(e.c_str()) + "\n";

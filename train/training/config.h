@@ -47,6 +47,8 @@ struct RunConfig {
   int64_t log_every = 10;
   std::string out = "runs/rdpn";
   std::string device = "cpu";  // cpu or cuda (a CUDA build of LibTorch)
+  // The network's forward passes: fp32, or bf16 by CPU autocast (model/precision.h; cpu only).
+  std::string precision = "fp32";
 };
 
 /// The head phase: before the end-to-end steps, the pose predictor alone trains on the batch's

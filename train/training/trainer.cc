@@ -14,6 +14,7 @@
 #include "render/util/progress.h"
 #include "render/util/seeds.h"
 #include "train/model/net.h"
+#include "train/model/precision.h"
 #include "train/model/torch_threads.h"
 #include "train/training/checkpoint.h"
 #include "train/training/dataset.h"
@@ -113,8 +114,8 @@ void check_resumable(const TrainConfig& current, const CheckpointInfo& info,
   stored.run.batch_size = keep.batch_size;
   if (config_to_yaml(stored) != config_to_yaml(current))
     throw_input_error(file.string(), "config",
-                      "the configuration of this run (only train.steps, threads, intervals, out "
-                      "and device may change on --resume)",
+                      "the configuration of this run (only train.steps, threads, intervals, out, "
+                      "device and precision may change on --resume)",
                       "a different one");
   if (info.anchors_hash != objects.anchors_hash || info.models_hash != objects.models_hash)
     throw_input_error(file.string(), "anchors_hash / models_hash",
@@ -244,6 +245,7 @@ class TrainingRun {
         parallel_(parallel),
         world_(parallel.world()),
         device_(training_device(config.run)),
+        precision_(parse_precision(config.run.precision, "train.precision")),
         dir_(config.run.out),
         checkpoint_file_(dir_ / "checkpoint.pt"),
         dataset_(config.data, config.object_table_options()),
@@ -435,7 +437,7 @@ class TrainingRun {
   LossTerms losses(const Phase& phase, const Batch& batch, int shard) {
     const ObjectTable& objects = dataset_.objects();
     if (!phase.head) {
-      const NetOutput out = net_->forward(batch.input);
+      const NetOutput out = forward_in(net_, batch.input, precision_);
       LossTerms terms = rdpn_losses(out, batch.targets, objects, config_.loss);
       if (config_.head.exact_weight > 0) {
         terms.total =
@@ -454,7 +456,7 @@ class TrainingRun {
         make_head_maps(batch.targets, batch.input, neighbours_, config_.model.residual,
                        config_.head.maps, seeds::shard_seed(config_.run.seed, shard), step_);
     NetOutput out;
-    net_->predict_pose(maps.maps, maps.input, &out);
+    predict_pose_in(net_, maps.maps, maps.input, &out, precision_);
     return pose_losses(out, batch.targets, dataset_.objects(), config_.loss);
   }
 
@@ -511,6 +513,7 @@ class TrainingRun {
   DataParallel& parallel_;
   const WorldOptions world_;
   const torch::Device device_;
+  const Precision precision_;  // of the forward passes (the losses and updates are fp32)
   const fs::path dir_;
   const fs::path checkpoint_file_;
   Dataset dataset_;

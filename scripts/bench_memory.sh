@@ -36,6 +36,6 @@ echo "|---|---|---|---|"
 for kind in scenes labels; do
   declare -n kb="${kind}_kb"
   echo "| $kind | $((kb[$SHORT] / 1024)) | $((kb[$LONG] / 1024)) |" \
-    "$(echo "scale=3; ${kb[$LONG]} / ${kb[$SHORT]}" | bc) |"
+    "$(printf "%.3f" "$(echo "scale=4; ${kb[$LONG]} / ${kb[$SHORT]}" | bc)") |"
 done
 echo "(scenes took ${seconds[$SHORT]} s and ${seconds[$LONG]} s)"

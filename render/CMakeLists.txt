@@ -32,7 +32,7 @@ rdpn_layer(render/geometry rdpn_render_geometry
 
 # io: BOP files, images, label files.
 rdpn_layer(render/io rdpn_render_io
-  SOURCES io/bop_io.cc io/image_io.cc io/label_file.cc
+  SOURCES io/bop_io.cc io/exr_header_check.cc io/image_io.cc io/label_file.cc
   DEPENDS render/geometry render/io/codec
   LINK opencv_core opencv_imgproc opencv_imgcodecs
   PRIVATE_LINK OpenEXR::OpenEXR TBB::tbb)

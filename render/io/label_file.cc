@@ -27,6 +27,7 @@
 
 #include "render/io/codec/lz_deflate.h"
 #include "render/io/codec/run_deflate.h"
+#include "render/io/exr_header_check.h"
 #include "render/util/atomic_file.h"
 #include "render/util/error.h"
 
@@ -764,6 +765,7 @@ LabelImage read_label_exr(const fs::path& file, const InstanceAnchors& anchors) 
 
 LabelFormat label_file_format(const fs::path& file) {
   const std::string where = file.string();
+  check_exr_attribute_sizes(file);
   try {
     Imf::InputFile in(file.c_str());
     return format_of(in.header(), where);
@@ -782,6 +784,7 @@ LabelImage read_label_exr(const fs::path& file, int expected_width, int expected
     throw_input_error(where, "", "a label file (OpenEXR)",
                       fs::exists(file, error) ? "not a regular file" : "no such file");
   }
+  check_exr_attribute_sizes(file);
   LabelImage labels;
   try {
     Imf::InputFile in(file.c_str());

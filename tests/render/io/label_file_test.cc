@@ -297,6 +297,34 @@ TEST(LabelFileErrors, NotAnExrFile) {
   EXPECT_TRUE(contains(message, "OpenEXR")) << message;
 }
 
+// An attribute whose size claims more than the file holds is refused before OpenEXR allocates
+// it (OpenEXR 3.1 allocates and zero-fills what an unknown attribute claims, up to 2 GB).
+TEST(LabelFileErrors, AttributeSizeBeyondTheFileIsRefusedBeforeAllocation) {
+  const fs::path file = test::fresh_temp_dir() / "huge_attribute.exr";
+  write_label_exr(file, sample_labels(16, 12, 27), {}, LabelFormat::kCompact);
+  std::string bytes = read_file(file);
+  const std::string key = std::string("rdpnLabelVersion") + '\0' + "int" + '\0';
+  const size_t at = bytes.find(key);
+  ASSERT_NE(at, std::string::npos);
+  bytes[at + 17 + 2] = 'x';  // type "inx": an attribute OpenEXR does not know, read as opaque
+  const uint32_t claimed = 1u << 30;
+  std::memcpy(&bytes[at + key.size()], &claimed, 4);
+  test::write_text(file, bytes);
+  const size_t rest = bytes.size() - (at + key.size() + 4);
+  const std::string expected = file.string() +
+                               ": header attribute \"rdpnLabelVersion\" (inx): expected a size of "
+                               "at most " +
+                               std::to_string(rest) +
+                               " bytes (what the file holds after it), found 1073741824 bytes";
+  EXPECT_EQ(test::error_of([&] { read_label_exr(file); }), expected);
+  EXPECT_EQ(test::error_of([&] { label_file_format(file); }), expected);
+  // A negative size too.
+  const int32_t negative = -5;
+  std::memcpy(&bytes[at + key.size()], &negative, 4);
+  test::write_text(file, bytes);
+  EXPECT_TRUE(contains(test::error_of([&] { read_label_exr(file); }), "found -5 bytes"));
+}
+
 TEST(LabelFileErrors, TruncatedFile) {
   const fs::path file = test::fresh_temp_dir() / "cut.exr";
   write_label_exr(file, sample_labels(64, 48, 10));

@@ -144,6 +144,7 @@ int main(int argc, char** argv) {
     size_t png_bytes = 0, png_cv_bytes = 0, exr_bytes = 0, exr_plain_bytes = 0, exr_small_bytes = 0,
            exr_zip4_bytes = 0;
     rdpn::RenderedFrame reused;  // render_into's buffers, as DatasetLabeler reuses them
+    std::vector<uint8_t> depth_region;  // label version 3's
     for (const auto& [im_id, frame_gt] : gt) {
       const rdpn::Intrinsics& camera = cameras.at(im_id).intrinsics;
       double t = thread_cpu_ms();
@@ -181,8 +182,11 @@ int main(int argc, char** argv) {
         }
       }
       t = thread_cpu_ms();
+      // As the run does: version 3 with the silhouettes' union as its depth region.
+      rdpn::silhouette_union(frame.amodal, frame.labels.width, frame.labels.height, depth_region);
       rdpn::write_label_exr(out / "labels.exr", frame.labels, frame.extent,
-                            rdpn::kDefaultLabelFormat);  // as the run does
+                            rdpn::kDefaultLabelFormat, rdpn::LabelCompression::kFast,
+                            depth_region);
       exr += thread_cpu_ms() - t;
       exr_bytes += fs::file_size(out / "labels.exr");
       t = thread_cpu_ms();
@@ -192,7 +196,8 @@ int main(int argc, char** argv) {
       exr_plain_bytes += fs::file_size(out / "plain.exr");
       t = thread_cpu_ms();
       rdpn::write_label_exr(out / "small.exr", frame.labels, frame.extent,
-                            rdpn::LabelFormat::kCompact, rdpn::LabelCompression::kSmall);
+                            rdpn::kDefaultLabelFormat, rdpn::LabelCompression::kSmall,
+                            depth_region);
       exr_small += thread_cpu_ms() - t;
       exr_small_bytes += fs::file_size(out / "small.exr");
       t = thread_cpu_ms();
@@ -214,8 +219,8 @@ int main(int argc, char** argv) {
         {"mask_visib (bop19, hidden parts traced)", bop19 / n},
         {"mask PNGs, encode + write (" + std::to_string(2 * instances / images) + ")", png / n},
         {"  before: OpenCV PNG encode only", png_cv / n},
-        {"label EXR (version 2, compact), encode + write", exr / n},
-        {"  label EXR version 2, --label-compression small", exr_small / n},
+        {"label EXR (version 3, the default), depth region + encode + write", exr / n},
+        {"  label EXR version 3, --label-compression small", exr_small / n},
         {"  label EXR version 1 (plain), encode + write", exr_plain / n},
         {"  before: OpenEXR ZIP (level 4) + write", exr_zip4 / n},
         {"  OpenEXR ZIP level 1 + write", exr_zip1 / n}};

@@ -73,10 +73,6 @@ struct LabelExtent {
 enum class LabelFormat { kPlain = 1, kCompact = 2, kCompactSilhouetteDepth = 3 };
 /// What `scenes` and `labels` write unless told otherwise.
 inline constexpr LabelFormat kDefaultLabelFormat = LabelFormat::kCompactSilhouetteDepth;
-/// True for the versions that code the float maps and derive the residuals (2 and 3).
-inline bool is_compact(LabelFormat format) {
-  return format != LabelFormat::kPlain;
-}
 /// 1, 2 or 3 -> the format; throws rdpn::Error naming `where` for anything else.
 LabelFormat parse_label_format(int version, const std::string& where);
 

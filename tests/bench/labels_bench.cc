@@ -143,7 +143,7 @@ int main(int argc, char** argv) {
            exr_plain = 0, exr_small = 0, exr_zip4 = 0, exr_zip1 = 0, bop19 = 0;
     size_t png_bytes = 0, png_cv_bytes = 0, exr_bytes = 0, exr_plain_bytes = 0, exr_small_bytes = 0,
            exr_zip4_bytes = 0;
-    rdpn::RenderedFrame reused;  // render_into's buffers, as DatasetLabeler reuses them
+    rdpn::RenderedFrame reused;         // render_into's buffers, as DatasetLabeler reuses them
     std::vector<uint8_t> depth_region;  // label version 3's
     for (const auto& [im_id, frame_gt] : gt) {
       const rdpn::Intrinsics& camera = cameras.at(im_id).intrinsics;
@@ -185,8 +185,7 @@ int main(int argc, char** argv) {
       // As the run does: version 3 with the silhouettes' union as its depth region.
       rdpn::silhouette_union(frame.amodal, frame.labels.width, frame.labels.height, depth_region);
       rdpn::write_label_exr(out / "labels.exr", frame.labels, frame.extent,
-                            rdpn::kDefaultLabelFormat, rdpn::LabelCompression::kFast,
-                            depth_region);
+                            rdpn::kDefaultLabelFormat, rdpn::LabelCompression::kFast, depth_region);
       exr += thread_cpu_ms() - t;
       exr_bytes += fs::file_size(out / "labels.exr");
       t = thread_cpu_ms();

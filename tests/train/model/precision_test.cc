@@ -22,7 +22,7 @@ std::vector<torch::Tensor> maps_of(const NetOutput& out) {
   return {out.mask_out, out.coordinates, out.region_logit, out.rot6d, out.site};
 }
 
-TEST(Precision, Bf16ForwardIsFp32WithinAFewPerMilleAndReturnsFp32) {
+TEST(Precision, Bf16ForwardIsFp32WithinTwoPercentAndReturnsFp32) {
   torch::manual_seed(0);
   const NetOptions o = NetOptions::preset("tiny");
   RdpnNet net(o);

@@ -60,7 +60,9 @@ lights:
 
 render:
   shading: pbr
-  spp: 8
+  spp: 16                   # at most: adaptive sampling stops most pixels after 2
+  adaptive_threshold: 0.015  # scripts/bench_pbr_noise.sh: less noise than 8 spp on average, 0.7x the time
+  adaptive_min_samples: 2
   shadows: true
   area_light_samples: 1
   tone_map: aces

@@ -4,6 +4,7 @@ include(GoogleTest)
 set(RDPN_SHARED_DIR "${PROJECT_SOURCE_DIR}/../shared" CACHE PATH "Shared reference data folder")
 
 add_executable(rdpn_render_tests
+  render/appearance/pbr_light_sampling_test.cc
   render/appearance/pbr_renderer_test.cc
   render/appearance/sensor_noise_test.cc
   render/cli/cli_test.cc
@@ -59,6 +60,10 @@ target_link_libraries(rdpn_bench_labels PRIVATE rdpn_render TBB::tbb)
 add_executable(rdpn_bench_pbr bench/pbr_bench.cc)
 target_compile_options(rdpn_bench_pbr PRIVATE ${RDPN_WARNINGS})
 target_link_libraries(rdpn_bench_pbr PRIVATE rdpn_render TBB::tbb)
+
+add_executable(rdpn_bench_pbr_noise bench/pbr_noise_bench.cc)
+target_compile_options(rdpn_bench_pbr_noise PRIVATE ${RDPN_WARNINGS})
+target_link_libraries(rdpn_bench_pbr_noise PRIVATE rdpn_render TBB::tbb)
 
 add_executable(rdpn_bench_scenes bench/scenes_bench.cc)
 target_compile_options(rdpn_bench_scenes PRIVATE ${RDPN_WARNINGS})

@@ -49,6 +49,8 @@ struct SamplePlan {
 // stratum permutations, and what they have accumulated over their samples.
 struct BlockPixels {
   bool in_image[16], done[16];
+  bool edge[16];    // on a silhouette: never stopped early by adaptive sampling
+  float error[16];  // standard error of the mean display luma at the last check (inf before)
   uint64_t keys[16];
   uint32_t jitter_perm[16], area_perm[16], bounce_perm[16], bounce_area_perm[16];
   size_t pixel_of[16];  // v * width + u
@@ -85,6 +87,8 @@ BlockPixels block_pixels(const Intrinsics& camera, int u0, int v0, uint64_t fram
     px.bounce_area_perm[lane] =
         static_cast<uint32_t>(hash3(px.keys[lane], 0, kPermutation + kBounceAreaLight));
     px.sum[lane].setZero();
+    px.edge[lane] = false;
+    px.error[lane] = std::numeric_limits<float>::infinity();
     px.luma_sum[lane] = px.luma_sq[lane] = 0.f;
     px.taken[lane] = 0;
   }
@@ -186,28 +190,82 @@ void add_bounce(const FrameContext& frame, const SamplePlan& plan, int sample,
                px.bounce_area_perm, sample, kBounceAreaLight, s.out);
 }
 
-// Adds the sample's radiance to the lanes not done; under adaptive sampling, marks done the
-// lanes whose mean display luma is known well enough.
+// Whether the pixel-centre hits `a` and `b` lie on different sides of a silhouette: another
+// instance (or one ray misses), or a depth jump of more than 3 % (a fold of the same mesh).
+bool across_silhouette(const RayHit& a, const RayHit& b) {
+  if (a.instance != b.instance) return true;
+  if (!a.hit()) return false;
+  return std::abs(a.depth_mm - b.depth_mm) > 0.03f * std::min(a.depth_mm, b.depth_mm);
+}
+
+// Marks the lanes whose pixel-centre hit differs across a silhouette from one of its 8
+// neighbours: from the whole image's `primary_hits` when given, else from the block's own
+// sample-0 hits `block_hits` (neighbours inside the block only).
+void mark_edges(const Intrinsics& camera, int u0, int v0, const std::vector<RayHit>* primary_hits,
+                const RayHit* block_hits, BlockPixels& px) {
+  for (int lane = 0; lane < 16; ++lane) {
+    if (!px.in_image[lane]) continue;
+    const int u = u0 + (lane & 3), v = v0 + (lane >> 2);
+    const RayHit& centre = primary_hits ? (*primary_hits)[px.pixel_of[lane]] : block_hits[lane];
+    for (int dv = -1; dv <= 1 && !px.edge[lane]; ++dv) {
+      for (int du = -1; du <= 1; ++du) {
+        const int nu = u + du, nv = v + dv;
+        if (nu < 0 || nv < 0 || nu >= camera.width || nv >= camera.height) continue;
+        const RayHit* neighbour = nullptr;
+        if (primary_hits) {
+          neighbour = &(*primary_hits)[static_cast<size_t>(nv) * camera.width + nu];
+        } else if (nu >= u0 && nu < u0 + 4 && nv >= v0 && nv < v0 + 4) {
+          neighbour = &block_hits[4 * (nv - v0) + (nu - u0)];
+        }
+        if (neighbour && across_silhouette(centre, *neighbour)) {
+          px.edge[lane] = true;
+          break;
+        }
+      }
+    }
+  }
+}
+
+// Adds the sample's radiance to the lanes not done. Under adaptive sampling, at every check
+// (after min_samples samples, then every 2) each lane's error is the standard error of its mean
+// display luma, and a lane off the silhouettes is done once the largest error of its 3 x 3
+// neighbourhood inside the block is at most the threshold (a noisy neighbour keeps it going: a
+// pixel whose few samples happen to agree is not trusted alone).
 void accumulate_sample(const PbrOptions& options, const SamplePlan& plan, const BlockSample& s,
                        BlockPixels& px) {
+  bool check = false;
   for (int lane = 0; lane < 16; ++lane) {
     if (px.done[lane]) continue;
     px.sum[lane] += s.out[lane];
-    ++px.taken[lane];
+    const int n = ++px.taken[lane];
     if (!plan.adaptive) continue;
     const float y = display_luma(s.out[lane], options.exposure, options.tone_map);
     px.luma_sum[lane] += y;
     px.luma_sq[lane] += y * y;
-    // Stop once the standard error of the mean display luma is below the threshold (checked
-    // after min_samples and then every 4 samples).
-    const int n = px.taken[lane];
-    if (n >= plan.min_samples && (n - plan.min_samples) % 4 == 0) {
-      const float mean = px.luma_sum[lane] / static_cast<float>(n);
-      const float variance = std::max(0.f, px.luma_sq[lane] / static_cast<float>(n) - mean * mean);
-      const float std_error = std::sqrt(variance / static_cast<float>(n - 1));
-      if (std_error <= options.adaptive_threshold) px.done[lane] = true;
-    }
+    if (n < plan.min_samples || (n - plan.min_samples) % 2 != 0) continue;
+    const float mean = px.luma_sum[lane] / static_cast<float>(n);
+    const float variance = std::max(0.f, px.luma_sq[lane] / static_cast<float>(n) - mean * mean);
+    px.error[lane] = std::sqrt(variance / static_cast<float>(n - 1));
+    check = true;
   }
+  if (!check) return;
+  bool stop[16];
+  for (int lane = 0; lane < 16; ++lane) {
+    stop[lane] = false;
+    if (px.done[lane] || px.edge[lane]) continue;
+    const int lu = lane & 3, lv = lane >> 2;
+    float worst = 0.f;
+    for (int dv = -1; dv <= 1; ++dv) {
+      for (int du = -1; du <= 1; ++du) {
+        const int nu = lu + du, nv = lv + dv;
+        if (nu < 0 || nv < 0 || nu > 3 || nv > 3) continue;
+        const int n = 4 * nv + nu;
+        if (px.in_image[n]) worst = std::max(worst, px.error[n]);
+      }
+    }
+    stop[lane] = worst <= options.adaptive_threshold;
+  }
+  for (int lane = 0; lane < 16; ++lane) px.done[lane] = px.done[lane] || stop[lane];
 }
 
 // The mean of each in-image lane's samples into `radiance` (RGB floats, row-major).
@@ -233,6 +291,7 @@ void render_block(const FrameContext& frame, const Intrinsics& camera, int u0, i
   for (int sample = 0; sample < plan.spp; ++sample) {
     if (std::all_of(px.done, px.done + 16, [](bool d) { return d; })) break;
     trace_camera_rays(frame, plan, camera, u0, v0, sample, primary_hits, px, s);
+    if (sample == 0 && plan.adaptive) mark_edges(camera, u0, v0, primary_hits, s.hits, px);
     shade_camera_hits(frame, plan, px, s);
     add_direct16(frame, s.surfaces, s.active, unit_weight, px.keys, px.area_perm, sample,
                  kAreaLight, s.out);

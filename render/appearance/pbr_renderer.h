@@ -76,13 +76,30 @@ struct PbrOptions {
   bool indirect_bounce = false;  // one diffuse bounce per sample (lit directly + environment)
   bool shadows = true;           // shadow rays for point and area lights
   int area_light_samples = 1;    // shadow rays per area light per pixel sample
-  float exposure = 1.f;          // multiplies radiance before tone mapping
+  // How area lights are sampled (both estimators converge to the same image):
+  // analytic_diffuse: the Lambert term of each area light is its exact unshadowed integral
+  // (Lambert's polygon formula) plus a sampled correction for the light's hidden part (a control
+  // variate), so fully lit diffuse surfaces are free of noise and only shadows and the specular
+  // lobe are sampled; false: the whole BRDF is sampled through the shadow rays.
+  // solid_angle_sampling: rectangular lights are sampled uniformly in the solid angle they
+  // subtend (Urena et al. 2013), else uniformly by area.
+  // specular_mis: the GGX lobe's light from area lights is sampled twice, by a point on the
+  // light and by a reflection drawn from the lobe (one more shadow ray where it meets the
+  // light), weighted by multiple importance sampling (Veach's power heuristic): glossy
+  // highlights of large lights are then nearly free of noise.
+  bool analytic_diffuse = true;
+  bool solid_angle_sampling = false;
+  bool specular_mis = false;
+  float exposure = 1.f;  // multiplies radiance before tone mapping
   ToneMap tone_map = ToneMap::kAces;
   // Adaptive sampling (as Cycles' noise threshold): a pixel stops taking samples once the
-  // standard error of its mean display luma (after exposure, tone map and sRGB curve, in [0, 1])
-  // is at most adaptive_threshold; checked after adaptive_min_samples samples, then every 4.
-  // 0 = off: every pixel takes samples_per_pixel samples. Depends only on the pixel's own
-  // samples, so results stay independent of the thread count.
+  // standard error of the mean display luma (after exposure, tone map and sRGB curve, in [0, 1])
+  // of every pixel of its 3 x 3 neighbourhood inside its 4 x 4 block is at most
+  // adaptive_threshold; checked after adaptive_min_samples samples (at least 2), then every 2.
+  // Pixels on a silhouette (a neighbour's pixel-centre ray hits another instance, misses, or
+  // lands more than 3 % nearer or farther) always take samples_per_pixel samples.
+  // 0 = off: every pixel takes samples_per_pixel samples. Depends only on the block's own
+  // samples and the pixel-centre hits, so results stay independent of the thread count.
   float adaptive_threshold = 0.f;
   int adaptive_min_samples = 8;
 };

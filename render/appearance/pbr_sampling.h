@@ -18,6 +18,7 @@ enum Purpose : uint64_t {
   kAreaLight = 2,
   kBounce = 3,
   kBounceAreaLight = 4,
+  kLobeSample = 5,  // + the area light purpose: the GGX reflection of multiple importance sampling
   kPermutation = 16,  // + purpose: the stratum permutation of that purpose
 };
 

@@ -432,11 +432,7 @@ FrameRecord RecipeRenderer::render_view(const RecipeScene& scene, int view) cons
   const uint64_t seed = seeds::view(r.seed, scene.scene_id, view);
   cv::Mat rgb;
   if (r.render.pbr) {
-    std::vector<Material> materials = scene.materials;
-    for (const SceneExtra& extra : scene.extras) materials.push_back(extra.material);
-    rgb = pbr_->render(K, frame.gt, extras, materials,
-                       lighting_in_camera(scene.lights, scene.cam_from_world[view]),
-                       r.render.pbr_options, seed, &frame.rendered.hits);
+    rgb = render_pbr(scene, view, r.render.pbr_options, &frame.rendered.hits);
   } else {
     rgb = shade_simple(*labels_, K, frame.gt, frame.rendered.hits, seed, extras);
   }
@@ -459,6 +455,16 @@ FrameRecord RecipeRenderer::render_view(const RecipeScene& scene, int view) cons
   }
   frame.rgb = rgb;
   return frame;
+}
+
+cv::Mat RecipeRenderer::render_pbr(const RecipeScene& scene, int view, const PbrOptions& options,
+                                   const std::vector<RayHit>* primary_hits) const {
+  std::vector<Material> materials = scene.materials;
+  for (const SceneExtra& extra : scene.extras) materials.push_back(extra.material);
+  return pbr_->render(recipe_.camera.intrinsics, scene.ground_truth(view),
+                      scene.extra_instances(view), materials,
+                      lighting_in_camera(scene.lights, scene.cam_from_world[view]), options,
+                      seeds::view(recipe_.seed, scene.scene_id, view), primary_hits);
 }
 
 void RecipeRenderer::render_scene(const fs::path& split_dir, int scene_id,

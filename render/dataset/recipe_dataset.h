@@ -87,6 +87,11 @@ class RecipeRenderer {
   RecipeScene sample_scene(int scene_id) const;
   /// Labels, PBR image, sensor noise: everything written for one view.
   FrameRecord render_view(const RecipeScene& scene, int view) const;
+  /// The view's PBR image (CV_8UC3 BGR, before sensor effects) under `options` instead of the
+  /// recipe's; `primary_hits` as PbrRenderer::render (the view's label pass hits, or null).
+  /// What render_view draws with the recipe's options (the noise benchmark's entry point).
+  cv::Mat render_pbr(const RecipeScene& scene, int view, const PbrOptions& options,
+                     const std::vector<RayHit>* primary_hits = nullptr) const;
   /// The label pass alone (what a labels-only frame costs: the benchmark's reference).
   RenderedFrame render_labels(const RecipeScene& scene, int view) const;
   /// Samples and renders scene `scene_id` into split_dir/{scene_id:06d} (temporary folder first).

@@ -127,6 +127,20 @@ TEST(RecipeParse, IntrinsicsPresets) {
                         "camera.intrinsics", "lmo", "kinect");
 }
 
+TEST(RecipeParse, LightSamplingKeysReachThePbrOptions) {
+  const Recipe r =
+      parse(std::string(kMinimal) +
+            "render: {spp: 16, adaptive_threshold: 0.015, adaptive_min_samples: 2, "
+            "analytic_diffuse: false, specular_mis: true, solid_angle_sampling: true}\n");
+  const PbrOptions& o = r.render.pbr_options;
+  EXPECT_EQ(o.samples_per_pixel, 16);
+  EXPECT_FLOAT_EQ(o.adaptive_threshold, 0.015f);
+  EXPECT_EQ(o.adaptive_min_samples, 2);
+  EXPECT_FALSE(o.analytic_diffuse);
+  EXPECT_TRUE(o.specular_mis);
+  EXPECT_TRUE(o.solid_angle_sampling);
+}
+
 TEST(RecipeParse, FlyingModeSeesFromEveryDirectionWithoutARoom) {
   const Recipe r = parse(std::string(kMinimal) + "placement: {mode: flying}\n");
   EXPECT_FALSE(r.placement.room.enabled);
@@ -161,6 +175,12 @@ TEST(RecipeValidation, WrongTypesAndRangesAreErrors) {
                         "only with shading: pbr");
   EXPECT_ERROR_MENTIONS(std::string(kMinimal) + "render: {labels: maybe}\n", "render.labels",
                         "true or false");
+  EXPECT_ERROR_MENTIONS(std::string(kMinimal) + "render: {adaptive_min_samples: 1}\n",
+                        "render.adaptive_min_samples", "[2, ");
+  EXPECT_ERROR_MENTIONS(std::string(kMinimal) + "render: {adaptive_threshold: 2}\n",
+                        "render.adaptive_threshold", "[0, 1]");
+  EXPECT_ERROR_MENTIONS(std::string(kMinimal) + "render: {shading: simple, specular_mis: true}\n",
+                        "render.specular_mis", "only with shading: pbr");
   EXPECT_ERROR_MENTIONS(std::string(kMinimal) + "render: {pixel_convention: opengl}\n",
                         "render.pixel_convention", "bop-toolkit", "opengl");
   EXPECT_ERROR_MENTIONS(std::string(kMinimal) + "distractors: {shapes: [box, pyramid]}\n",

@@ -65,7 +65,7 @@ lights:
 render:
   shading: pbr
   spp: 16                   # at most: adaptive sampling stops most pixels after 2
-  adaptive_threshold: 0.015  # scripts/bench_pbr_noise.sh: less noise than 8 spp on average, 0.7x the time
+  adaptive_threshold: 0.025  # scripts/bench_pbr_noise.sh: less noise than 8 spp in each frame, 0.64x the time
   adaptive_min_samples: 2
   shadows: true
   area_light_samples: 1

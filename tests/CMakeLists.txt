@@ -57,9 +57,13 @@ add_executable(rdpn_bench_labels bench/label_pass_bench.cc)
 target_compile_options(rdpn_bench_labels PRIVATE ${RDPN_WARNINGS})
 target_link_libraries(rdpn_bench_labels PRIVATE rdpn_render TBB::tbb)
 
-add_executable(rdpn_bench_pbr bench/pbr_bench.cc)
+add_executable(rdpn_bench_pbr bench/pbr_bench.cc bench/lmo_bench_scene.cc)
 target_compile_options(rdpn_bench_pbr PRIVATE ${RDPN_WARNINGS})
 target_link_libraries(rdpn_bench_pbr PRIVATE rdpn_render TBB::tbb)
+
+add_executable(rdpn_bench_vs_cycles bench/vs_cycles_bench.cc bench/lmo_bench_scene.cc)
+target_compile_options(rdpn_bench_vs_cycles PRIVATE ${RDPN_WARNINGS})
+target_link_libraries(rdpn_bench_vs_cycles PRIVATE rdpn_render TBB::tbb)
 
 add_executable(rdpn_bench_pbr_noise bench/pbr_noise_bench.cc)
 target_compile_options(rdpn_bench_pbr_noise PRIVATE ${RDPN_WARNINGS})

@@ -204,8 +204,8 @@ void add_direct16(const FrameContext& frame, const Surface* surfaces, const bool
         if (!active[lane] || !lit_side[lane]) continue;
         const Surface& s = surfaces[lane];
         float a, b;
-        stratified(strata, stratum, perm_seeds[lane] ^ perm_offset,
-                   hash3(keys[lane], stratum, purpose), a, b);
+        sample_2d(options.progressive_samples, strata, stratum, perm_seeds[lane] ^ perm_offset,
+                  hash3(keys[lane], stratum, purpose), a, b);
         const Eigen::Vector3f org = s.p + s.ng * ray_offset(s.p);
         // Uniform in solid angle where asked and the light is a rectangle (the estimate's
         // weight is the solid angle), else uniform by area (cos_light * area / d^2).
@@ -252,8 +252,9 @@ void add_direct16(const FrameContext& frame, const Surface* surfaces, const bool
         if (!active[lane] || !lit_side[lane] || !has_glossy_lobe(surfaces[lane])) continue;
         const Surface& s = surfaces[lane];
         float u1, u2;
-        stratified(strata, stratum, perm_seeds[lane] ^ perm_offset ^ 0x5bd1e995u,
-                   hash3(keys[lane], stratum, purpose + (uint64_t{kLobeSample} << 32)), u1, u2);
+        sample_2d(options.progressive_samples, strata, stratum,
+                  perm_seeds[lane] ^ perm_offset ^ 0x5bd1e995u,
+                  hash3(keys[lane], stratum, purpose + (uint64_t{kLobeSample} << 32)), u1, u2);
         const Eigen::Vector3f wi = sample_ggx_reflection(s, u1, u2);
         const Eigen::Vector3f org = s.p + s.ng * ray_offset(s.p);
         const float facing = light.normal.dot(wi);

@@ -30,6 +30,7 @@ namespace {
 struct SamplePlan {
   int spp;
   bool adaptive;
+  bool progressive;  // options.progressive_samples
   int min_samples;
   Eigen::Vector3f background;  // what camera rays that hit nothing see
   Strata jitter_strata;        // samples 1..spp-1 inside the pixel
@@ -38,6 +39,7 @@ struct SamplePlan {
   explicit SamplePlan(const FrameContext& frame)
       : spp(std::max(1, frame.options->samples_per_pixel)),
         adaptive(frame.options->adaptive_threshold > 0.f && spp > 2),
+        progressive(frame.options->progressive_samples),
         min_samples(std::min(std::max(frame.options->adaptive_min_samples, 2), spp)),
         background(frame.lighting->background.minCoeff() >= 0.f ? frame.lighting->background
                                                                 : frame.lighting->environment),
@@ -109,8 +111,9 @@ void trace_camera_rays(const FrameContext& frame, const SamplePlan& plan, const 
     float dx = 0, dy = 0;
     if (sample > 0) {
       float x, y;
-      stratified(plan.jitter_strata, static_cast<uint32_t>(sample - 1), px.jitter_perm[lane],
-                 hash3(px.keys[lane], static_cast<uint64_t>(sample), kPixelJitter), x, y);
+      sample_2d(plan.progressive, plan.jitter_strata, static_cast<uint32_t>(sample - 1),
+                px.jitter_perm[lane],
+                hash3(px.keys[lane], static_cast<uint64_t>(sample), kPixelJitter), x, y);
       dx = x - 0.5f;
       dy = y - 0.5f;
     }
@@ -161,8 +164,9 @@ void add_bounce(const FrameContext& frame, const SamplePlan& plan, int sample,
     if (!s.active[lane]) continue;
     const Surface& surface = s.surfaces[lane];
     float x, y;
-    stratified(plan.bounce_strata, static_cast<uint32_t>(sample), px.bounce_perm[lane],
-               hash3(px.keys[lane], static_cast<uint64_t>(sample), kBounce), x, y);
+    sample_2d(plan.progressive, plan.bounce_strata, static_cast<uint32_t>(sample),
+              px.bounce_perm[lane], hash3(px.keys[lane], static_cast<uint64_t>(sample), kBounce), x,
+              y);
     const Eigen::Vector3f dir = cosine_direction(surface.ns, x, y);
     if (dir.dot(surface.ng) <= 0.f) continue;
     s.dirs[lane] = dir;

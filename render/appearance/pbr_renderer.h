@@ -5,10 +5,10 @@
 // pixel, tone mapping and the sRGB curve.
 //
 // Consistency with the labels: sample 0 of every pixel is the pixel-centre ray (the label pass's
-// ray, DESIGN.md section 3); samples 1..N-1 are jittered inside the pixel, stratified on a
-// near-square grid, with offsets from a hash of (frame_seed, pixel, sample). Anti-aliasing feeds
-// the RGB image only. Each pixel's value depends only on the scene, its own hashes and the
-// options: results are byte-identical whatever the thread count.
+// ray, DESIGN.md section 3); samples 1..N-1 are jittered inside the pixel, from an Owen-scrambled
+// Sobol sequence (or a stratified near-square grid) seeded by a hash of (frame_seed, pixel).
+// Anti-aliasing feeds the RGB image only. Each pixel's value depends only on the scene, its own
+// hashes and the options: results are byte-identical whatever the thread count.
 //
 // Units and frames: millimetres, OpenCV camera frame (x right, y down, z forward); every light
 // is given in the camera frame. Radiance is linear RGB in arbitrary but consistent units: a
@@ -87,6 +87,11 @@ struct PbrOptions {
   // light and by a reflection drawn from the lobe (one more shadow ray where it meets the
   // light), weighted by multiple importance sampling (Veach's power heuristic): glossy
   // highlights of large lights are then nearly free of noise.
+  // progressive_samples: every 2-D sample stream of a pixel (jitter, area lights, lobe,
+  // bounce) is an Owen-scrambled Sobol sequence, stratified at every power-of-two prefix (what a
+  // pixel stopped early by adaptive sampling needs); false: a hashed permutation of a near-square
+  // grid of samples_per_pixel cells (stratified only as a whole).
+  bool progressive_samples = true;
   bool analytic_diffuse = true;
   bool solid_angle_sampling = false;
   bool specular_mis = false;

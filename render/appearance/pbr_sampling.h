@@ -55,6 +55,23 @@ inline void stratified(const Strata& strata, uint32_t index, uint32_t perm_seed,
   y = (static_cast<float>(cell / strata.grid) + jy) * inv;
 }
 
+/// Point `index` of a 2-D Sobol (0, 2)-sequence, Owen-scrambled and shuffled by `seed` (Burley,
+/// "Practical Hash-based Owen Scrambling", 2020): every prefix of 2^k points (k >= 0) has one
+/// point in each of the 2^k cells of every elementary grid (2^a x 2^b, a + b = k), whatever the
+/// total count, so a pixel stopped early by adaptive sampling keeps well spread samples.
+void progressive_point(uint32_t index, uint32_t seed, float& x, float& y);
+
+/// The 2-D sample `index` of a pixel's stream seeded by `seed`: progressive_point when
+/// `progressive`, else stratified over `strata` (with `jitter_hash` inside the cell).
+inline void sample_2d(bool progressive, const Strata& strata, uint32_t index, uint32_t seed,
+                      uint64_t jitter_hash, float& x, float& y) {
+  if (progressive) {
+    progressive_point(index, seed, x, y);
+  } else {
+    stratified(strata, index, seed, jitter_hash, x, y);
+  }
+}
+
 /// Cosine-weighted direction around unit n from (x, y) in [0, 1)^2 (unit, same frame as n).
 Eigen::Vector3f cosine_direction(const Eigen::Vector3f& n, float x, float y);
 

@@ -458,13 +458,14 @@ FrameRecord RecipeRenderer::render_view(const RecipeScene& scene, int view) cons
 }
 
 cv::Mat RecipeRenderer::render_pbr(const RecipeScene& scene, int view, const PbrOptions& options,
-                                   const std::vector<RayHit>* primary_hits) const {
+                                   const std::vector<RayHit>* primary_hits,
+                                   uint64_t seed_salt) const {
   std::vector<Material> materials = scene.materials;
   for (const SceneExtra& extra : scene.extras) materials.push_back(extra.material);
   return pbr_->render(recipe_.camera.intrinsics, scene.ground_truth(view),
                       scene.extra_instances(view), materials,
                       lighting_in_camera(scene.lights, scene.cam_from_world[view]), options,
-                      seeds::view(recipe_.seed, scene.scene_id, view), primary_hits);
+                      seeds::view(recipe_.seed, scene.scene_id, view) ^ seed_salt, primary_hits);
 }
 
 void RecipeRenderer::render_scene(const fs::path& split_dir, int scene_id,

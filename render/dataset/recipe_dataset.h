@@ -90,8 +90,10 @@ class RecipeRenderer {
   /// The view's PBR image (CV_8UC3 BGR, before sensor effects) under `options` instead of the
   /// recipe's; `primary_hits` as PbrRenderer::render (the view's label pass hits, or null).
   /// What render_view draws with the recipe's options (the noise benchmark's entry point).
+  /// `seed_salt` != 0 draws other samples (a reference independent of the view's image).
   cv::Mat render_pbr(const RecipeScene& scene, int view, const PbrOptions& options,
-                     const std::vector<RayHit>* primary_hits = nullptr) const;
+                     const std::vector<RayHit>* primary_hits = nullptr,
+                     uint64_t seed_salt = 0) const;
   /// The label pass alone (what a labels-only frame costs: the benchmark's reference).
   RenderedFrame render_labels(const RecipeScene& scene, int view) const;
   /// Samples and renders scene `scene_id` into split_dir/{scene_id:06d} (temporary folder first).

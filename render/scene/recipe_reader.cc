@@ -317,11 +317,11 @@ void read_lights(const Ctx& ctx, const YAML::Node& node, Recipe& r) {
 void read_render(const Ctx& ctx, const YAML::Node& node, Recipe& r) {
   if (!node) return;
   const std::string path = "render";
-  check_map(
-      ctx, path, node,
-      {"shading", "spp", "indirect_bounce", "shadows", "area_light_samples", "exposure", "tone_map",
-       "adaptive_threshold", "adaptive_min_samples", "analytic_diffuse", "specular_mis",
-       "solid_angle_sampling", "labels", "label_version", "label_compression", "pixel_convention"});
+  check_map(ctx, path, node,
+            {"shading", "spp", "indirect_bounce", "shadows", "area_light_samples", "exposure",
+             "tone_map", "adaptive_threshold", "adaptive_min_samples", "analytic_diffuse",
+             "specular_mis", "solid_angle_sampling", "progressive_samples", "labels",
+             "label_version", "label_compression", "pixel_convention"});
   RenderSpec& s = r.render;
   std::string shading = s.pbr ? "pbr" : "simple";
   read_choice(ctx, path, node, "shading", shading, {"pbr", "simple"});
@@ -336,6 +336,7 @@ void read_render(const Ctx& ctx, const YAML::Node& node, Recipe& r) {
   read_bool(ctx, path, node, "analytic_diffuse", s.pbr_options.analytic_diffuse);
   read_bool(ctx, path, node, "specular_mis", s.pbr_options.specular_mis);
   read_bool(ctx, path, node, "solid_angle_sampling", s.pbr_options.solid_angle_sampling);
+  read_bool(ctx, path, node, "progressive_samples", s.pbr_options.progressive_samples);
   std::string tone = "aces";
   read_choice(ctx, path, node, "tone_map", tone, {"aces", "reinhard", "clamp"});
   s.pbr_options.tone_map = tone == "aces"       ? ToneMap::kAces
@@ -352,9 +353,10 @@ void read_render(const Ctx& ctx, const YAML::Node& node, Recipe& r) {
   read_choice(ctx, path, node, "pixel_convention", pixels, {"opencv", "bop-toolkit"});
   s.bop_pixels = parse_pixel_convention(pixels, join(path, "pixel_convention"));
   if (!s.pbr) {
-    for (const char* key : {"spp", "indirect_bounce", "shadows", "area_light_samples", "exposure",
-                            "tone_map", "adaptive_threshold", "adaptive_min_samples",
-                            "analytic_diffuse", "specular_mis", "solid_angle_sampling"}) {
+    for (const char* key :
+         {"spp", "indirect_bounce", "shadows", "area_light_samples", "exposure", "tone_map",
+          "adaptive_threshold", "adaptive_min_samples", "analytic_diffuse", "specular_mis",
+          "solid_angle_sampling", "progressive_samples"}) {
       if (node[key]) fail(ctx, join(path, key), node[key], "only with shading: pbr");
     }
   }

@@ -31,6 +31,7 @@
 #include "render/io/bop_io.h"
 #include "render/models/object_db.h"
 #include "render/raycast/label_renderer.h"
+#include "tests/bench/lmo_bench_scene.h"
 
 namespace fs = std::filesystem;
 using Clock = std::chrono::steady_clock;
@@ -40,41 +41,6 @@ namespace {
 double median(std::vector<double> values) {
   std::sort(values.begin(), values.end());
   return values[values.size() / 2];
-}
-
-rdpn::TriangleMesh unit_quad() {
-  rdpn::TriangleMesh mesh;
-  for (float y : {-0.5f, 0.5f}) {
-    for (float x : {-0.5f, 0.5f}) mesh.vertices_mm.emplace_back(x, y, 0.f);
-  }
-  mesh.faces = {{0, 1, 3}, {0, 3, 2}};
-  return mesh;
-}
-
-// A floor under the objects: the least-squares plane through their centres, moved 40 mm away
-// from the camera, as a 3 m x 3 m quad.
-rdpn::ExtraInstance floor_under(const std::vector<rdpn::GtInstance>& instances, int handle) {
-  Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
-  for (const auto& instance : instances) centroid += instance.cam_from_obj.t_mm;
-  centroid /= static_cast<double>(instances.size());
-  Eigen::Matrix3d scatter = Eigen::Matrix3d::Zero();
-  for (const auto& instance : instances) {
-    const Eigen::Vector3d d = instance.cam_from_obj.t_mm - centroid;
-    scatter += d * d.transpose();
-  }
-  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> solver(scatter);
-  Eigen::Vector3d normal = solver.eigenvectors().col(0);  // smallest eigenvalue
-  if (normal.dot(centroid) > 0) normal = -normal;         // towards the camera
-  rdpn::ExtraInstance floor;
-  floor.mesh = handle;
-  // Object z axis = normal; x, y complete a right-handed frame.
-  const Eigen::Vector3d x_axis = normal.unitOrthogonal();
-  floor.cam_from_obj.R.col(0) = x_axis;
-  floor.cam_from_obj.R.col(1) = normal.cross(x_axis);
-  floor.cam_from_obj.R.col(2) = normal;
-  floor.cam_from_obj.t_mm = centroid - 40.0 * normal;
-  floor.scale = {3000, 3000, 1};
-  return floor;
 }
 
 }  // namespace
@@ -89,40 +55,15 @@ int main(int argc, char** argv) {
     return 2;
   }
   tbb::global_control limit(tbb::global_control::max_allowed_parallelism, threads);
-  const rdpn::ObjectDb db = rdpn::ObjectDb::load(lmo / "models", 32);
-  rdpn::LabelRenderer labels(db);
-  const int floor_mesh = labels.add_extra_mesh(unit_quad());
-  const rdpn::PbrRenderer pbr(labels);
-
-  const fs::path scene_dir = lmo / "conformance" / "test" / "000002";
-  const rdpn::SceneGt gt = rdpn::read_scene_gt(scene_dir / "scene_gt.json");
-  const rdpn::SceneCamera cameras =
-      rdpn::read_scene_camera(scene_dir / "scene_camera.json", 640, 480);
-  const int im_id = gt.begin()->first;
-  const std::vector<rdpn::GtInstance>& instances = gt.begin()->second;
-  const rdpn::Intrinsics camera = cameras.at(im_id).intrinsics;
-  const std::vector<rdpn::ExtraInstance> extras = {floor_under(instances, floor_mesh)};
-  const Eigen::Vector3d up = extras[0].cam_from_obj.R.col(2);  // floor normal, to the camera side
-
-  // Materials and lights as a recipe would draw them.
-  rdpn::Rng rng(2024, static_cast<uint64_t>(im_id));
-  std::vector<rdpn::Material> materials;
-  for (size_t i = 0; i < instances.size(); ++i) {
-    materials.push_back(rdpn::sample_object_material(rng));
-  }
-  materials.push_back(rdpn::sample_surface_material(rng));
-  Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
-  for (const auto& instance : instances) centroid += instance.cam_from_obj.t_mm;
-  centroid /= static_cast<double>(instances.size());
-  rdpn::Lighting lighting;
-  lighting.environment = {0.08f, 0.08f, 0.09f};
-  lighting.area_lights = {rdpn::AreaLight::facing(centroid + 900.0 * up, -up, 500, 500,
-                                                  Eigen::Vector3f(5.f, 5.f, 4.8f))};
-  rdpn::PointLight point;
-  point.position_cam_mm = centroid + 600.0 * up + Eigen::Vector3d(-400, 0, -300);
-  point.intensity = 0.5f;
-  point.color = {1.f, 0.9f, 0.8f};
-  lighting.point_lights = {point};
+  const rdpn::bench::LmoBenchScene scene(lmo, false);
+  const rdpn::LabelRenderer& labels = *scene.labels;
+  const rdpn::PbrRenderer& pbr = *scene.pbr;
+  const int im_id = scene.im_id;
+  const std::vector<rdpn::GtInstance>& instances = scene.instances;
+  const rdpn::Intrinsics& camera = scene.camera;
+  const std::vector<rdpn::ExtraInstance>& extras = scene.extras;
+  const std::vector<rdpn::Material>& materials = scene.materials;
+  const rdpn::Lighting& lighting = scene.lighting;
 
   struct Variant {
     std::string name;

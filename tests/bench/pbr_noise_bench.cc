@@ -2,15 +2,16 @@
 // ../shared/data/lmo): for view 0 of the first `frames` scenes, renders a reference at `ref_spp`
 // samples per pixel (no adaptive sampling) and each variant of the sampling options, and prints
 // per frame and on average each variant's wall and CPU milliseconds and its RMSE against the
-// reference (8-bit display values, all pixels and channels, before sensor effects), with the
-// time and RMSE ratios to the first variant, all measured in this one run.
+// reference (drawn with another seed) (8-bit display values, all pixels and channels, before sensor
+// effects), with the time and RMSE ratios to the first variant, all measured in this one run.
 //
 //   rdpn_bench_pbr_noise [--recipe scenes/lmo_pbr.yaml] [--frames 4] [--threads 2]
 //                        [--ref-spp 1024] [--rounds 3] [--out DIR] [--variant SPEC]...
 //
 // A variant SPEC is `name:key=value,...` over the recipe's render options, keys spp, adaptive
 // (noise threshold, 0 = off), min (adaptive_min_samples), area (area_light_samples), shadows (0 /
-// 1), cv (analytic_diffuse 0 / 1), sa (solid_angle_sampling 0 / 1), mis (specular_mis 0 / 1).
+// 1), cv (analytic_diffuse 0 / 1), sa (solid_angle_sampling 0 / 1), mis (specular_mis 0 / 1),
+// prog (progressive_samples 0 / 1).
 // Without
 // --variant: `session15` (8 spp, no adaptive sampling: the lmo_pbr settings of session 15) and
 // `recipe` (the recipe's own render options). Each variant's time is the median over rounds, all
@@ -90,9 +91,11 @@ Variant parse_variant(const std::string& spec, const rdpn::PbrOptions& base) {
       v.options.solid_angle_sampling = value != 0;
     } else if (key == "mis") {
       v.options.specular_mis = value != 0;
+    } else if (key == "prog") {
+      v.options.progressive_samples = value != 0;
     } else {
       throw rdpn::Error("variant " + spec + ": unknown key " + key +
-                        " (expected spp, adaptive, min, area, shadows, cv, sa, mis)");
+                        " (expected spp, adaptive, min, area, shadows, cv, sa, mis, prog)");
     }
   }
   return v;
@@ -204,7 +207,7 @@ int main(int argc, char** argv) try {
   recipe.scenes = std::max(recipe.scenes, frames);
   tbb::global_control limit(tbb::global_control::max_allowed_parallelism, threads);
   const rdpn::PbrOptions recipe_options = recipe.render.pbr_options;
-  if (specs.empty()) specs = {"session15:spp=8,adaptive=0,cv=0,sa=0,mis=0", "recipe"};
+  if (specs.empty()) specs = {"session15:spp=8,adaptive=0,cv=0,sa=0,mis=0,prog=0", "recipe"};
   std::vector<Variant> variants;
   for (const std::string& spec : specs) variants.push_back(parse_variant(spec, recipe_options));
   rdpn::PbrOptions reference_options = recipe_options;
@@ -218,7 +221,9 @@ int main(int argc, char** argv) try {
   for (int frame = 0; frame < frames; ++frame) {
     const rdpn::RecipeScene scene = renderer.sample_scene(frame);
     const rdpn::RenderedFrame labels = renderer.render_labels(scene, 0);
-    const cv::Mat reference = renderer.render_pbr(scene, 0, reference_options, &labels.hits);
+    // Another seed: the reference's samples are independent of the variants'.
+    const cv::Mat reference =
+        renderer.render_pbr(scene, 0, reference_options, &labels.hits, 0x5EEDull);
     std::vector<std::vector<double>> wall(variants.size()), cpu(variants.size());
     std::vector<cv::Mat> images(variants.size());
     for (int round = 0; round < rounds; ++round) {

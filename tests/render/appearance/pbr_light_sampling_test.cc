@@ -8,11 +8,13 @@
 
 #include <cmath>
 #include <opencv2/core.hpp>
+#include <vector>
 
 #include "render/appearance/materials.h"
 #include "render/appearance/pbr_brdf.h"
 #include "render/appearance/pbr_lights.h"
 #include "render/appearance/pbr_renderer.h"
+#include "render/appearance/pbr_sampling.h"
 #include "render/util/random.h"
 #include "tests/render/test_meshes.h"
 
@@ -111,6 +113,37 @@ TEST(LightSampling, SolidAngleSamplesLieOnTheLightUniformlyInSolidAngle) {
   Eigen::Vector3f target;
   float omega = 0;
   EXPECT_FALSE(pbr::sample_rectangle_solid_angle(light, {2000, 0, 500}, 0.5f, 0.5f, target, omega));
+}
+
+TEST(LightSampling, ProgressivePointsAreStratifiedAtEveryPowerOfTwoPrefix) {
+  for (uint32_t seed : {0u, 1u, 0xDEADBEEFu, 123456789u}) {
+    for (int k = 0; k <= 8; ++k) {
+      const uint32_t n = 1u << k;
+      // Every elementary grid of n cells (2^a x 2^b, a + b = k) holds one point per cell.
+      for (int a = 0; a <= k; ++a) {
+        const uint32_t cols = 1u << a, rows = n / cols;
+        std::vector<int> count(n, 0);
+        for (uint32_t i = 0; i < n; ++i) {
+          float x = -1, y = -1;
+          pbr::progressive_point(i, seed, x, y);
+          ASSERT_GE(x, 0.f);
+          ASSERT_LT(x, 1.f);
+          ASSERT_GE(y, 0.f);
+          ASSERT_LT(y, 1.f);
+          ++count[static_cast<uint32_t>(y * rows) * cols + static_cast<uint32_t>(x * cols)];
+        }
+        for (uint32_t c = 0; c < n; ++c) {
+          ASSERT_EQ(count[c], 1) << "seed " << seed << ", " << n << " points, grid " << cols
+                                 << " x " << rows << ", cell " << c;
+        }
+      }
+    }
+  }
+  // Seeds scramble: two seeds give different points.
+  float x0, y0, x1, y1;
+  pbr::progressive_point(3, 1, x0, y0);
+  pbr::progressive_point(3, 2, x1, y1);
+  EXPECT_TRUE(x0 != x1 || y0 != y1);
 }
 
 pbr::Surface glossy_surface(float alpha, float view_deg) {

@@ -128,10 +128,10 @@ TEST(RecipeParse, IntrinsicsPresets) {
 }
 
 TEST(RecipeParse, LightSamplingKeysReachThePbrOptions) {
-  const Recipe r =
-      parse(std::string(kMinimal) +
-            "render: {spp: 16, adaptive_threshold: 0.015, adaptive_min_samples: 2, "
-            "analytic_diffuse: false, specular_mis: true, solid_angle_sampling: true}\n");
+  const Recipe r = parse(std::string(kMinimal) +
+                         "render: {spp: 16, adaptive_threshold: 0.015, adaptive_min_samples: 2, "
+                         "analytic_diffuse: false, specular_mis: true, solid_angle_sampling: true, "
+                         "progressive_samples: false}\n");
   const PbrOptions& o = r.render.pbr_options;
   EXPECT_EQ(o.samples_per_pixel, 16);
   EXPECT_FLOAT_EQ(o.adaptive_threshold, 0.015f);
@@ -139,6 +139,7 @@ TEST(RecipeParse, LightSamplingKeysReachThePbrOptions) {
   EXPECT_FALSE(o.analytic_diffuse);
   EXPECT_TRUE(o.specular_mis);
   EXPECT_TRUE(o.solid_angle_sampling);
+  EXPECT_FALSE(o.progressive_samples);
 }
 
 TEST(RecipeParse, FlyingModeSeesFromEveryDirectionWithoutARoom) {

@@ -158,6 +158,8 @@ int main(int argc, char** argv) try {
     }
     settings.push_back({"ad16" + suffix, options_of(16, 0.025f, bounce, 2)});
     settings.push_back({"ad32t01" + suffix, options_of(32, 0.01f, bounce, 2)});
+    settings.push_back({"ad32t008m4" + suffix, options_of(32, 0.008f, bounce, 4)});
+    settings.push_back({"ad48t007m4" + suffix, options_of(48, 0.007f, bounce, 4)});
     settings.push_back({"ad64t005" + suffix, options_of(64, 0.005f, bounce, 2)});
     settings.push_back({"ad64t005m8" + suffix, options_of(64, 0.005f, bounce, 8)});
     settings.push_back({"ad128t003m16" + suffix, options_of(128, 0.003f, bounce, 16)});

@@ -140,6 +140,12 @@ void add_direct16(const FrameContext& frame, const Surface* surfaces, const bool
   RayPacket16 rays;
   Eigen::Vector3f contribution[16];
   uint8_t occluded[16];
+  // Each lane's shadow ray origin, off its surface along the geometric normal.
+  Eigen::Vector3f origin[16];
+  for (int lane = 0; lane < 16; ++lane) {
+    if (active[lane])
+      origin[lane] = surfaces[lane].p + surfaces[lane].ng * ray_offset(surfaces[lane].p);
+  }
   auto flush = [&]() {
     bool any = false;
     for (int lane = 0; lane < 16; ++lane) any = any || rays.valid[lane];
@@ -159,7 +165,7 @@ void add_direct16(const FrameContext& frame, const Surface* surfaces, const bool
       rays.valid[lane] = 0;
       if (!active[lane]) continue;
       const Surface& s = surfaces[lane];
-      const Eigen::Vector3f org = s.p + s.ng * ray_offset(s.p);
+      const Eigen::Vector3f& org = origin[lane];
       const Eigen::Vector3f to_light = position - org;
       const float d2 = to_light.squaredNorm();
       if (!(d2 > 0.f)) continue;
@@ -188,7 +194,7 @@ void add_direct16(const FrameContext& frame, const Surface* surfaces, const bool
     for (int lane = 0; lane < 16; ++lane) {
       if (!active[lane]) continue;
       const Surface& s = surfaces[lane];
-      const Eigen::Vector3f org = s.p + s.ng * ray_offset(s.p);
+      const Eigen::Vector3f& org = origin[lane];
       lit_side[lane] = light.two_sided || light.normal.dot(org - light.corner) > 0.f;
       lambert[lane] = s.diffuse.cwiseProduct(light.radiance).cwiseProduct(weight[lane]) * kInvPi;
       if (options.analytic_diffuse && lit_side[lane]) {
@@ -206,7 +212,7 @@ void add_direct16(const FrameContext& frame, const Surface* surfaces, const bool
         float a, b;
         sample_2d(options.progressive_samples, strata, stratum, perm_seeds[lane] ^ perm_offset,
                   hash3(keys[lane], stratum, purpose), a, b);
-        const Eigen::Vector3f org = s.p + s.ng * ray_offset(s.p);
+        const Eigen::Vector3f& org = origin[lane];
         // Uniform in solid angle where asked and the light is a rectangle (the estimate's
         // weight is the solid angle), else uniform by area (cos_light * area / d^2).
         Eigen::Vector3f target;
@@ -256,7 +262,7 @@ void add_direct16(const FrameContext& frame, const Surface* surfaces, const bool
                   perm_seeds[lane] ^ perm_offset ^ 0x5bd1e995u,
                   hash3(keys[lane], stratum, purpose + (uint64_t{kLobeSample} << 32)), u1, u2);
         const Eigen::Vector3f wi = sample_ggx_reflection(s, u1, u2);
-        const Eigen::Vector3f org = s.p + s.ng * ray_offset(s.p);
+        const Eigen::Vector3f& org = origin[lane];
         const float facing = light.normal.dot(wi);
         if (facing == 0.f) continue;
         const float t = light.normal.dot(light.corner - org) / facing;

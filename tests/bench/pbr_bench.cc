@@ -31,19 +31,11 @@
 #include "render/io/bop_io.h"
 #include "render/models/object_db.h"
 #include "render/raycast/label_renderer.h"
+#include "tests/bench/bench_stats.h"
 #include "tests/bench/lmo_bench_scene.h"
 
 namespace fs = std::filesystem;
 using Clock = std::chrono::steady_clock;
-
-namespace {
-
-double median(std::vector<double> values) {
-  std::sort(values.begin(), values.end());
-  return values[values.size() / 2];
-}
-
-}  // namespace
 
 int main(int argc, char** argv) {
   const fs::path lmo = argc > 1 ? fs::path(argv[1]) : fs::path("../shared/data/lmo");
@@ -118,7 +110,7 @@ int main(int argc, char** argv) {
       variant.seconds.push_back(std::chrono::duration<double>(Clock::now() - start).count());
     }
   }
-  const double base = median(variants[0].seconds);
+  const double base = rdpn::bench::median(variants[0].seconds);
   std::printf(
       "PBR benchmark: LM-O conformance scene 000002 im %d (%zu objects + floor, 640 x 480), "
       "%d threads, %d rounds\n",
@@ -126,9 +118,10 @@ int main(int argc, char** argv) {
   std::printf("%-12s %10s %10s %14s %14s\n", "pass", "frames/s", "ms/frame", "time / labels",
               "CPU ms/frame");
   for (const Variant& variant : variants) {
-    const double seconds = median(variant.seconds);
+    const double seconds = rdpn::bench::median(variant.seconds);
     std::printf("%-12s %10.2f %10.1f %14.1f %14.1f\n", variant.name.c_str(), 1.0 / seconds,
-                1000.0 * seconds, seconds / base, 1000.0 * median(variant.cpu_seconds));
+                1000.0 * seconds, seconds / base,
+                1000.0 * rdpn::bench::median(variant.cpu_seconds));
   }
   return 0;
 }

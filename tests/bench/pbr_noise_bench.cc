@@ -17,7 +17,6 @@
 // `recipe` (the recipe's own render options). Each variant's time is the median over rounds, all
 // variants back to back in every round. --out writes, for the first frame, the reference, each
 // variant and each one's absolute difference to the reference (x8) side by side as a PNG.
-#include <sys/resource.h>
 #include <tbb/global_control.h>
 
 #include <algorithm>
@@ -35,23 +34,12 @@
 #include "render/dataset/recipe_dataset.h"
 #include "render/scene/recipe_reader.h"
 #include "render/util/error.h"
+#include "tests/bench/bench_stats.h"
 
 namespace fs = std::filesystem;
 using Clock = std::chrono::steady_clock;
 
 namespace {
-
-double cpu_seconds() {
-  rusage usage{};
-  getrusage(RUSAGE_SELF, &usage);
-  return usage.ru_utime.tv_sec + usage.ru_stime.tv_sec +
-         1e-6 * (usage.ru_utime.tv_usec + usage.ru_stime.tv_usec);
-}
-
-double median(std::vector<double> values) {
-  std::sort(values.begin(), values.end());
-  return values[values.size() / 2];
-}
 
 struct Variant {
   std::string name;
@@ -228,19 +216,19 @@ int main(int argc, char** argv) try {
     std::vector<cv::Mat> images(variants.size());
     for (int round = 0; round < rounds; ++round) {
       for (size_t v = 0; v < variants.size(); ++v) {
-        const double cpu0 = cpu_seconds();
+        const double cpu0 = rdpn::bench::cpu_seconds();
         const auto t0 = Clock::now();
         images[v] = renderer.render_pbr(scene, 0, variants[v].options, &labels.hits);
         wall[v].push_back(1e3 * std::chrono::duration<double>(Clock::now() - t0).count());
-        cpu[v].push_back(1e3 * (cpu_seconds() - cpu0));
+        cpu[v].push_back(1e3 * (rdpn::bench::cpu_seconds() - cpu0));
       }
     }
     const cv::Mat edges = silhouette_mask(labels.hits, K.width, K.height);
     std::printf("scene %d view 0 (%.1f %% of pixels on silhouettes):", frame,
                 100.0 * cv::countNonZero(edges) / static_cast<double>(edges.total()));
     for (size_t v = 0; v < variants.size(); ++v) {
-      variants[v].wall_ms.push_back(median(wall[v]));
-      variants[v].cpu_ms.push_back(median(cpu[v]));
+      variants[v].wall_ms.push_back(rdpn::bench::median(wall[v]));
+      variants[v].cpu_ms.push_back(rdpn::bench::median(cpu[v]));
       variants[v].rmse.push_back(rmse(images[v], reference));
       double share = 0;
       variants[v].edge_rmse.push_back(masked_rmse(images[v], reference, edges, share));

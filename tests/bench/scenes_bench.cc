@@ -9,7 +9,6 @@
 //   throughput  scenes rendered in parallel as `rdpn-render scenes` does (render_recipe_dataset)
 //               vs. labels-only frames of the same scenes, also scenes in parallel;
 //   stages      one scene at a time: physics + cameras, label pass, PBR, sensor noise, writing.
-#include <sys/resource.h>
 #include <tbb/global_control.h>
 #include <tbb/parallel_for.h>
 
@@ -23,6 +22,7 @@
 #include "render/dataset/recipe_dataset.h"
 #include "render/scene/recipe_reader.h"
 #include "render/util/error.h"
+#include "tests/bench/bench_stats.h"
 
 namespace fs = std::filesystem;
 using Clock = std::chrono::steady_clock;
@@ -31,15 +31,6 @@ namespace {
 
 double seconds_since(Clock::time_point start) {
   return std::chrono::duration<double>(Clock::now() - start).count();
-}
-
-// CPU seconds of this process (all threads): on a shared machine wall time measures the others'
-// load too; CPU time / threads is what the run would take on idle cores.
-double cpu_seconds() {
-  rusage usage{};
-  getrusage(RUSAGE_SELF, &usage);
-  return usage.ru_utime.tv_sec + usage.ru_stime.tv_sec +
-         1e-6 * (usage.ru_utime.tv_usec + usage.ru_stime.tv_usec);
 }
 
 // The labels-only frame: label pass + amodal masks, files without rgb, clean depth.
@@ -85,24 +76,24 @@ int main(int argc, char** argv) try {
   run.dataset_dir = out / "full";
   run.last_scene = scenes - 1;
   Clock::time_point start = Clock::now();
-  double cpu = cpu_seconds();
+  double cpu = rdpn::bench::cpu_seconds();
   rdpn::render_recipe_dataset(recipe, run);
-  const double full_s = seconds_since(start), full_cpu = cpu_seconds() - cpu;
+  const double full_s = seconds_since(start), full_cpu = rdpn::bench::cpu_seconds() - cpu;
   const int images = scenes * recipe.views;
 
   // Labels-only frames of the same scenes (the scene sampling, physics included, timed apart).
   const rdpn::RecipeRenderer renderer(recipe);
   std::vector<rdpn::RecipeScene> sampled(scenes);
   start = Clock::now();
-  cpu = cpu_seconds();
+  cpu = rdpn::bench::cpu_seconds();
   tbb::parallel_for(0, scenes, [&](int s) { sampled[s] = renderer.sample_scene(s); });
-  const double sample_s = seconds_since(start), sample_cpu = cpu_seconds() - cpu;
+  const double sample_s = seconds_since(start), sample_cpu = rdpn::bench::cpu_seconds() - cpu;
   start = Clock::now();
-  cpu = cpu_seconds();
+  cpu = rdpn::bench::cpu_seconds();
   tbb::parallel_for(0, scenes, [&](int s) {
     write_labels_only_scene(renderer, sampled[s], out / "labels" / recipe.split);
   });
-  const double labels_s = seconds_since(start), labels_cpu = cpu_seconds() - cpu;
+  const double labels_s = seconds_since(start), labels_cpu = rdpn::bench::cpu_seconds() - cpu;
   std::printf("throughput (scenes in parallel):\n");
   std::printf("  everything written     %7.2f frames/s  (%.3f s/frame, physics included)\n",
               images / full_s, full_s / images);

@@ -16,7 +16,6 @@
 //                       rounds) and the reference it is compared with
 #include <tbb/global_control.h>
 
-#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
@@ -26,6 +25,7 @@
 #include <vector>
 
 #include "render/util/atomic_file.h"
+#include "tests/bench/bench_stats.h"
 #include "tests/bench/lmo_bench_scene.h"
 
 namespace fs = std::filesystem;
@@ -100,11 +100,6 @@ json scene_json(const rdpn::bench::LmoBenchScene& scene, const fs::path& lmo) {
   return out;
 }
 
-double median(std::vector<double> values) {
-  std::sort(values.begin(), values.end());
-  return values[values.size() / 2];
-}
-
 struct Setting {
   std::string name;
   rdpn::PbrOptions options;
@@ -174,14 +169,15 @@ int main(int argc, char** argv) try {
       seconds.push_back(std::chrono::duration<double>(Clock::now() - start).count());
     }
     cv::imwrite((out_dir / ("rdpn_" + setting.name + ".png")).string(), image);
+    const double median_seconds = rdpn::bench::median(seconds);
     results.push_back({{"name", setting.name},
                        {"spp", setting.options.samples_per_pixel},
                        {"adaptive", setting.options.adaptive_threshold},
                        {"bounce", setting.options.indirect_bounce},
-                       {"seconds", median(seconds)},
+                       {"seconds", median_seconds},
                        {"reference", setting.options.indirect_bounce ? "rdpn_ref_bounce.png"
                                                                      : "rdpn_ref_direct.png"}});
-    std::fprintf(stderr, "rdpn %-16s %8.3f s\n", setting.name.c_str(), median(seconds));
+    std::fprintf(stderr, "rdpn %-16s %8.3f s\n", setting.name.c_str(), median_seconds);
   }
   rdpn::write_file_atomic(
       out_dir / "rdpn.json",

@@ -53,6 +53,9 @@ rdpn_layer(render/raycast rdpn_render_raycast
   PRIVATE_LINK embree TBB::tbb)
 # The bop19 row test vectorises only when sqrt need not set errno (its results are the same).
 set_source_files_properties(raycast/visibility_row.cc PROPERTIES COMPILE_OPTIONS -fno-math-errno)
+# Version 4 label files store the object coordinates against a prediction in double arithmetic
+# that every reader must reproduce bit for bit (label_file.h): no fused multiply-adds.
+set_source_files_properties(io/label_file.cc PROPERTIES COMPILE_OPTIONS -ffp-contract=off)
 
 # appearance: the PBR-like integrator, materials, textures, shading, sensor noise.
 rdpn_layer(render/appearance rdpn_render_appearance

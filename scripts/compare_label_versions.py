@@ -4,12 +4,12 @@
     compare_label_versions.py DATASET_V1 DATASET_V2 SPLIT
 
 Prints the bytes per label file of each (mean, median, largest) and their ratio, and checks every
-map of every compact file (version 2 or 3, as its header says) against the version-1 file bit for
+map of every compact file (version 2, 3 or 4, as its header says) against the version-1 file bit for
 bit: instance, region, depth and obj as decoded by tests/oracle/oracle_common.read_exr_channels
 (numpy, not the project's reader), the residuals derived here in float32 as
 obj - anchor[region - 1] with the anchors of DATASET_V2/models/anchors.json (or of the C++
 reader's default K = 32 FPS when there is none: then only the stored maps are compared). A
-version-3 file's depth must be version 1's inside the union of the frame's mask/ silhouettes and
+version-3 or -4 file's depth must be version 1's inside the union of the frame's mask/ silhouettes and
 0 outside. Exit status 1 when any bit differs.
 """
 import json
@@ -68,7 +68,7 @@ def main():
             version = label_version(b_path)
             versions.add(version)
             instances = gt[str(int(name.split(".")[0]))]
-            if version == 3:
+            if version >= 3:
                 inside = silhouette_union(os.path.join(v2, split, scene),
                                           int(name.split(".")[0]), len(instances))
                 dropped += int(((a["depth"] != 0) & ~inside).sum())
@@ -98,8 +98,8 @@ def main():
             max(s) / 1024))
     print("%s / version 1: %.3f of the bytes (%.2fx smaller)" % (
         compact, sum(sizes[2]) / sum(sizes[1]), sum(sizes[1]) / sum(sizes[2])))
-    if 3 in versions:
-        print("version 3: %.0f background depths per frame dropped (outside every silhouette)" %
+    if versions & {3, 4}:
+        print("versions 3 and 4: %.0f background depths per frame dropped (outside every silhouette)" %
               (dropped / max(frames, 1)))
     checked = "every map, residuals derived from anchors.json" if anchors is not None else \
         "the stored maps (no anchors.json)"

@@ -58,7 +58,8 @@ Command add_labels_command(CLI::App& app) {
   command->add_flag("--overwrite", l.overwrite, "Replace existing label files of the split");
   command
       ->add_option("--label-version", args->label_version,
-                   "labels/*.exr version: 3 (compact: residuals derived from obj and the "
+                   "labels/*.exr version: 4 (version 3 with the object coordinates predicted "
+                   "from the depth and the pose), 3 (compact: residuals derived from obj and the "
                    "anchors, floats delta-coded, depth kept inside the objects' silhouettes), 2 "
                    "(compact, depth everywhere) or 1 (plain: every map as its own float channel)")
       ->capture_default_str();

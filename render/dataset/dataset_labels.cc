@@ -400,12 +400,13 @@ LabelsRunSummary DatasetLabeler::run(Progress* progress) {
         write_mask_png(scene.paths.mask_visib(im_id, gt_id), visible[gt_id], visible_box[gt_id]);
       });
       // Last: the image is complete.
-      if (options_.label_format == LabelFormat::kCompactSilhouetteDepth) {
+      if (stores_silhouette_depth(options_.label_format)) {
         silhouette_union(frame.amodal, frame.labels.width, frame.labels.height,
                          owned->depth_region);
       }
       write_label_exr(scene.paths.labels(im_id), frame.labels, frame.extent, options_.label_format,
-                      options_.label_compression, owned->depth_region);
+                      options_.label_compression, owned->depth_region,
+                      label_geometry(camera.intrinsics, instances));
       (options_.visibility == VisibilityMode::kBop19 ? bop19 : partition).fetch_add(1);
     }
     buffers.give(std::move(owned));

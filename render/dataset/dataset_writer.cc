@@ -71,15 +71,17 @@ std::vector<GtInfo> write_frame_files(const ScenePaths& paths, const FrameRecord
   }
   if (options.write_labels) {
     writes.emplace_back([&] {
-      // Version 3 keeps the depth inside the label pass's own silhouettes (its pixel centres).
+      // Versions 3 and 4 keep the depth inside the label pass's own silhouettes (its pixel
+      // centres); version 4 predicts the object coordinates with the camera and the poses.
       std::vector<uint8_t> depth_region;
-      if (options.label_format == LabelFormat::kCompactSilhouetteDepth) {
+      if (stores_silhouette_depth(options.label_format)) {
         RDPN_CHECK(static_cast<int>(frame.rendered.amodal.size()) == count)
             << "the label pass's amodal silhouettes are missing";
         silhouette_union(frame.rendered.amodal, labels.width, labels.height, depth_region);
       }
       write_label_exr(paths.labels(frame.im_id), labels, {}, options.label_format,
-                      options.label_compression, depth_region);
+                      options.label_compression, depth_region,
+                      label_geometry(frame.camera.intrinsics, frame.gt));
     });
   }
   for (int gt_id = 0; gt_id < count; ++gt_id) {

@@ -7,6 +7,7 @@
 #include <OpenEXR/ImfInputFile.h>
 #include <OpenEXR/ImfIntAttribute.h>
 #include <OpenEXR/ImfLineOrder.h>
+#include <OpenEXR/ImfMatrixAttribute.h>
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
@@ -59,6 +60,28 @@ constexpr std::array<ChannelSpec, 9> kChannels{{
 constexpr std::array<const char*, 4> kCodedMaps{"depth", "obj.X", "obj.Y", "obj.Z"};
 constexpr std::array<const char*, 2> kCompactUintMaps{"instance", "region"};
 constexpr const char* kVersionAttribute = "rdpnLabelVersion";
+// Version 4's header attributes: the camera matrix and each instance's pose ("rdpnPose.<i>").
+constexpr const char* kCameraAttribute = "rdpnCameraK";
+constexpr const char* kPoseAttributePrefix = "rdpnPose.";
+
+std::string pose_attribute(size_t instance) {
+  return kPoseAttributePrefix + std::to_string(instance);
+}
+
+/// Version 4's zigzag code of a 32-bit difference: small magnitudes of either sign -> small
+/// numbers, (d << 1) ^ (d >> 31) with d as int32; unzigzag() inverts it.
+uint32_t zigzag(uint32_t d) {
+  return (d << 1) ^ (0u - (d >> 31));
+}
+uint32_t unzigzag(uint32_t z) {
+  return (z >> 1) ^ (0u - (z & 1u));
+}
+
+uint32_t float_bits(float value) {
+  uint32_t bits;
+  std::memcpy(&bits, &value, 4);
+  return bits;
+}
 
 const char* type_name(Imf::PixelType type) {
   switch (type) {
@@ -158,6 +181,7 @@ class ByteWriter {
   void i32(int32_t value) { bytes(&value, 4); }  // little-endian, as the format (and x86)
   void u64(uint64_t value) { bytes(&value, 8); }
   void f32(float value) { bytes(&value, 4); }
+  void f64(double value) { bytes(&value, 8); }
   void str(const char* text) { bytes(text, std::strlen(text) + 1); }
   void attribute(const char* name, const char* type, int32_t size) {
     str(name);
@@ -386,10 +410,11 @@ struct HeaderChannel {
 };
 
 /// The header of a scanline ZIP file of `channels` (in name order), width x height, with the
-/// int attribute rdpnLabelVersion = `version` unless it is 1: magic and version, the attributes
-/// in name order, as OpenEXR's Header writes them.
+/// int attribute rdpnLabelVersion = `version` unless it is 1, and version 4's camera and poses
+/// when `geometry` is given: magic and version, the attributes in name order, as OpenEXR's
+/// Header writes them.
 void write_header(ByteWriter& out, const std::vector<HeaderChannel>& channels, int width,
-                  int height, int version) {
+                  int height, int version, const LabelGeometry* geometry = nullptr) {
   out.i32(20000630);  // magic number
   out.i32(2);         // version 2, single-part scan lines, short names
   int32_t chlist_size = 1;
@@ -417,9 +442,31 @@ void write_header(ByteWriter& out, const std::vector<HeaderChannel>& channels, i
   out.u8(static_cast<uint8_t>(Imf::INCREASING_Y));
   out.attribute("pixelAspectRatio", "float", 4);
   out.f32(1.0f);
-  if (version != 1) {  // "rdpnLabelVersion" sorts between "pixelAspectRatio" and "screen..."
+  // "rdpnCameraK" < "rdpnLabelVersion" < "rdpnPose.*", all between "pixelAspectRatio" and
+  // "screen...".
+  if (geometry) {
+    const Intrinsics& c = geometry->camera;
+    out.attribute(kCameraAttribute, "m33d", 9 * 8);
+    for (double value : {c.fx, 0.0, c.cx, 0.0, c.fy, c.cy, 0.0, 0.0, 1.0}) out.f64(value);
+  }
+  if (version != 1) {
     out.attribute(kVersionAttribute, "int", 4);
     out.i32(version);
+  }
+  if (geometry) {
+    std::vector<std::pair<std::string, size_t>> poses;  // (attribute name, instance)
+    for (size_t i = 1; i <= geometry->cam_from_obj.size(); ++i)
+      poses.emplace_back(pose_attribute(i), i);
+    std::sort(poses.begin(), poses.end());
+    for (const auto& [name, instance] : poses) {
+      const Pose& pose = geometry->cam_from_obj[instance - 1];
+      out.attribute(name.c_str(), "m44d", 16 * 8);
+      for (int r = 0; r < 3; ++r) {
+        for (int c = 0; c < 3; ++c) out.f64(pose.R(r, c));
+        out.f64(pose.t_mm[r]);
+      }
+      for (double value : {0.0, 0.0, 0.0, 1.0}) out.f64(value);
+    }
   }
   out.attribute("screenWindowCenter", "v2f", 8);
   out.f32(0.0f);
@@ -529,11 +576,32 @@ std::array<const float*, kCodedMaps.size()> coded_maps(const LabelImage& labels)
   return {labels.depth_mm.data(), labels.obj_x.data(), labels.obj_y.data(), labels.obj_z.data()};
 }
 
-/// Versions 2 and 3 (`format`); version 3 codes the depth map as 0 where depth_region[i] is 0.
+/// Version 4's predicted object coordinates of row v as float bit patterns (x, y, z), 0 where
+/// the instance map is 0, from the depth as the file stores it (0 where `keep_depth` is 0) and
+/// `geometry`: what the writer subtracts and the reader adds back. Every instance of the row
+/// must have a pose.
+void predict_row(const LabelImage& labels, const uint8_t* keep_depth, const LabelGeometry& geometry,
+                 int v, std::array<std::vector<uint32_t>, 3>& expected) {
+  const size_t w = static_cast<size_t>(labels.width), begin = static_cast<size_t>(v) * w;
+  for (auto& axis : expected) axis.assign(w, 0u);
+  for (size_t u = 0; u < w; ++u) {
+    const uint32_t instance = labels.instance[begin + u];
+    if (instance == 0) continue;
+    const float z = keep_depth && !keep_depth[begin + u] ? 0.0f : labels.depth_mm[begin + u];
+    const auto p = predict_object_coordinates(static_cast<int>(u), v, z, geometry.camera,
+                                              geometry.cam_from_obj[instance - 1]);
+    for (size_t axis = 0; axis < 3; ++axis) expected[axis][u] = float_bits(p[axis]);
+  }
+}
+
+/// Versions 2, 3 and 4 (`format`, label_file.h); versions 3 and 4 code the depth map as 0 where
+/// depth_region[i] is 0; version 4 predicts the object coordinates with `geometry`.
 std::string encode_compact_label_exr(const LabelImage& labels, LabelFormat format,
                                      LabelCompression compression,
-                                     const std::vector<uint8_t>& depth_region) {
+                                     const std::vector<uint8_t>& depth_region,
+                                     const LabelGeometry& geometry) {
   const int width = labels.width, height = labels.height;
+  const bool predicted = format == LabelFormat::kPredicted;
   // Name order: depth.dhi, depth.dlo, instance, obj.X.dhi, ..., obj.Z.dlo, region.
   const auto& names = coded_channel_names();
   std::vector<HeaderChannel> channels{{names[0][0].c_str(), Imf::HALF},
@@ -547,33 +615,38 @@ std::string encode_compact_label_exr(const LabelImage& labels, LabelFormat forma
   const auto floats = coded_maps(labels);
   std::string file;
   ByteWriter out(file);
-  write_header(out, channels, width, height, static_cast<int>(format));
-  const uint8_t* keep_depth =
-      format == LabelFormat::kCompactSilhouetteDepth ? depth_region.data() : nullptr;
+  write_header(out, channels, width, height, static_cast<int>(format),
+               predicted ? &geometry : nullptr);
+  const uint8_t* keep_depth = stores_silhouette_depth(format) ? depth_region.data() : nullptr;
   const size_t w = static_cast<size_t>(width);
   const size_t line_bytes = w * (2 * 2 * kCodedMaps.size() + 4 * kCompactUintMaps.size());
   return assemble_file(std::move(file), height, [&](int y0, int y1, std::string& data) {
     thread_local std::vector<uint8_t> bytes;
+    thread_local std::vector<uint32_t> codes;                    // one coded row
+    thread_local std::array<std::vector<uint32_t>, 3> expected;  // version 4's predicted bits
     bytes.resize(line_bytes * static_cast<size_t>(y1 - y0));
+    codes.resize(w);
     uint8_t* at = bytes.data();
-    // One row of map m as its two coded channels: the high halves, then the low halves; where
-    // `keep` is given, its zeros code the value 0.
-    auto put_coded = [&](size_t m, size_t y, const uint8_t* keep) {
-      const float* row = floats[m] + y * w;
-      if (keep) keep += y * w;
+    // `codes` as two channel rows: the high halves, then the low halves.
+    auto put_codes = [&] {
       uint16_t* hi = reinterpret_cast<uint16_t*>(at);
       uint16_t* lo = hi + w;
-      uint32_t before = 0;
       for (size_t u = 0; u < w; ++u) {
-        uint32_t bits;
-        std::memcpy(&bits, row + u, 4);
-        if (keep && !keep[u]) bits = 0;
-        const uint32_t d = bits - before;
-        before = bits;
-        hi[u] = static_cast<uint16_t>(d >> 16);
-        lo[u] = static_cast<uint16_t>(d & 0xFFFFu);
+        hi[u] = static_cast<uint16_t>(codes[u] >> 16);
+        lo[u] = static_cast<uint16_t>(codes[u] & 0xFFFFu);
       }
       at += 4 * w;
+    };
+    // The differences of the row's bit patterns along the row (zigzag-coded in version 4);
+    // where `keep` is given, its zeros code the value 0.
+    auto code_row_differences = [&](const float* row, const uint8_t* keep) {
+      uint32_t before = 0;
+      for (size_t u = 0; u < w; ++u) {
+        const uint32_t bits = keep && !keep[u] ? 0u : float_bits(row[u]);
+        const uint32_t d = bits - before;
+        before = bits;
+        codes[u] = predicted ? zigzag(d) : d;
+      }
     };
     auto put_uint = [&](const std::vector<uint32_t>& map, size_t y) {
       std::memcpy(at, map.data() + y * w, 4 * w);
@@ -581,9 +654,22 @@ std::string encode_compact_label_exr(const LabelImage& labels, LabelFormat forma
     };
     for (int y = y0; y < y1; ++y) {
       const size_t row = static_cast<size_t>(y);
-      put_coded(0, row, keep_depth);
+      code_row_differences(floats[0] + row * w, keep_depth ? keep_depth + row * w : nullptr);
+      put_codes();
       put_uint(labels.instance, row);
-      for (size_t m = 1; m < kCodedMaps.size(); ++m) put_coded(m, row, nullptr);
+      if (predicted) {
+        predict_row(labels, keep_depth, geometry, y, expected);
+        for (size_t axis = 0; axis < 3; ++axis) {
+          const float* obj = floats[1 + axis] + row * w;
+          for (size_t u = 0; u < w; ++u) codes[u] = zigzag(float_bits(obj[u]) - expected[axis][u]);
+          put_codes();
+        }
+      } else {
+        for (size_t m = 1; m < kCodedMaps.size(); ++m) {
+          code_row_differences(floats[m] + row * w, nullptr);
+          put_codes();
+        }
+      }
       put_uint(labels.region, row);
     }
     zip_chunk_of_bytes(bytes.data(), bytes.size(), compression, data);
@@ -626,9 +712,40 @@ LabelFormat parse_label_format(int version, const std::string& where) {
   if (version == 1) return LabelFormat::kPlain;
   if (version == 2) return LabelFormat::kCompact;
   if (version == 3) return LabelFormat::kCompactSilhouetteDepth;
+  if (version == 4) return LabelFormat::kPredicted;
   throw_input_error(where, "label version",
-                    "1 (plain), 2 (compact) or 3 (compact, depth inside the silhouettes)",
+                    "1 (plain), 2 (compact), 3 (compact, depth inside the silhouettes) or 4 "
+                    "(version 3 with predicted object coordinates)",
                     std::to_string(version));
+}
+
+LabelGeometry label_geometry(const Intrinsics& camera, const std::vector<GtInstance>& instances) {
+  LabelGeometry geometry{camera, {}};
+  geometry.cam_from_obj.reserve(instances.size());
+  for (const GtInstance& instance : instances)
+    geometry.cam_from_obj.push_back(instance.cam_from_obj);
+  return geometry;
+}
+
+bool stores_silhouette_depth(LabelFormat format) {
+  return format == LabelFormat::kCompactSilhouetteDepth || format == LabelFormat::kPredicted;
+}
+
+std::array<float, 3> predict_object_coordinates(int u, int v, float z_mm, const Intrinsics& camera,
+                                                const Pose& cam_from_obj) {
+  // Plain double arithmetic in the documented order (no FMA contraction: render/CMakeLists.txt).
+  const double z = z_mm;
+  const double x = (static_cast<double>(u) - camera.cx) / camera.fx * z;
+  const double y = (static_cast<double>(v) - camera.cy) / camera.fy * z;
+  const Eigen::Vector3d& t = cam_from_obj.t_mm;
+  const double qx = x - t.x(), qy = y - t.y(), qz = z - t.z();
+  const Eigen::Matrix3d& R = cam_from_obj.R;
+  std::array<float, 3> obj{};
+  for (int k = 0; k < 3; ++k) {
+    const double sum = R(0, k) * qx + R(1, k) * qy;
+    obj[k] = static_cast<float>(sum + R(2, k) * qz);
+  }
+  return obj;
 }
 
 LabelCompression parse_label_compression(const std::string& text, const std::string& where) {
@@ -643,17 +760,25 @@ const char* to_string(LabelCompression compression) {
 
 void write_label_exr(const fs::path& file, const LabelImage& labels, const LabelExtent& extent,
                      LabelFormat format, LabelCompression compression,
-                     const std::vector<uint8_t>& depth_region) {
+                     const std::vector<uint8_t>& depth_region, const LabelGeometry& geometry) {
   check_sizes(labels, format);
   check_extent(labels, extent);
-  RDPN_CHECK(format != LabelFormat::kCompactSilhouetteDepth ||
-             depth_region.size() == labels.pixel_count())
-      << "version 3 needs the depth region of all " << labels.pixel_count() << " pixels, got "
-      << depth_region.size();
-  write_file_atomic(file,
-                    format == LabelFormat::kPlain
-                        ? encode_plain_label_exr(labels, extent)
-                        : encode_compact_label_exr(labels, format, compression, depth_region));
+  RDPN_CHECK(!stores_silhouette_depth(format) || depth_region.size() == labels.pixel_count())
+      << "version " << static_cast<int>(format) << " needs the depth region of all "
+      << labels.pixel_count() << " pixels, got " << depth_region.size();
+  if (format == LabelFormat::kPredicted) {
+    const uint32_t largest = *std::max_element(labels.instance.begin(), labels.instance.end());
+    RDPN_CHECK(largest <= geometry.cam_from_obj.size())
+        << "version 4 needs the pose of instance " << largest << ", got "
+        << geometry.cam_from_obj.size() << " poses";
+    RDPN_CHECK(geometry.camera.fx != 0 && geometry.camera.fy != 0)
+        << "version 4 needs the camera (fx = " << geometry.camera.fx
+        << ", fy = " << geometry.camera.fy << ")";
+  }
+  write_file_atomic(
+      file, format == LabelFormat::kPlain
+                ? encode_plain_label_exr(labels, extent)
+                : encode_compact_label_exr(labels, format, compression, depth_region, geometry));
 }
 
 namespace {
@@ -668,8 +793,8 @@ LabelFormat format_of(const Imf::Header& header, const std::string& where) {
     return LabelFormat::kPlain;
   }
   const int version = attribute->value();
-  if (version != 2 && version != 3) {
-    throw_input_error(where, kVersionAttribute, "1 (no attribute), 2 or 3",
+  if (version < 2 || version > 4) {
+    throw_input_error(where, kVersionAttribute, "1 (no attribute), 2, 3 or 4",
                       std::to_string(version));
   }
   return static_cast<LabelFormat>(version);
@@ -693,9 +818,86 @@ void check_channel(const Imf::ChannelList& channels, const std::string& where, c
   }
 }
 
-/// Version 2's and 3's pixels: the uint maps as they are, each coded float map summed back along
-/// its rows.
-void read_compact_pixels(Imf::InputFile& in, const Imath::Box2i& window, LabelImage& labels) {
+/// Version 4's camera (rdpnCameraK): K's focal lengths and principal point; throws naming the
+/// attribute when it is missing, of another type or has no focal lengths.
+Intrinsics camera_of(const Imf::Header& header, const std::string& where) {
+  const auto* attribute = header.findTypedAttribute<Imf::M33dAttribute>(kCameraAttribute);
+  if (!attribute) {
+    throw_input_error(where, kCameraAttribute, "an m33d attribute (version 4's camera matrix)",
+                      header.find(kCameraAttribute) != header.end() ? "another type" : "none");
+  }
+  const Imath::M33d& K = attribute->value();
+  Intrinsics camera;
+  camera.fx = K[0][0];
+  camera.cx = K[0][2];
+  camera.fy = K[1][1];
+  camera.cy = K[1][2];
+  if (!(camera.fx != 0 && camera.fy != 0)) {
+    throw_input_error(where, kCameraAttribute, "non-zero focal lengths",
+                      "fx = " + std::to_string(camera.fx) + ", fy = " + std::to_string(camera.fy));
+  }
+  return camera;
+}
+
+/// Version 4's pose of `instance` (rdpnPose.<instance>); throws naming the attribute and the
+/// pixel that shows the instance when it is missing or of another type.
+Pose pose_of(const Imf::Header& header, uint32_t instance, size_t u, size_t v,
+             const std::string& where) {
+  const std::string name = pose_attribute(instance);
+  const auto* attribute = header.findTypedAttribute<Imf::M44dAttribute>(name);
+  if (!attribute) {
+    throw_input_error(where, name,
+                      "an m44d attribute (the pose of instance " + std::to_string(instance) +
+                          ", shown at pixel (" + std::to_string(u) + ", " + std::to_string(v) +
+                          "))",
+                      header.find(name) != header.end() ? "another type" : "none");
+  }
+  const Imath::M44d& M = attribute->value();
+  Pose pose;
+  for (int r = 0; r < 3; ++r) {
+    for (int c = 0; c < 3; ++c) pose.R(r, c) = M[r][c];
+    pose.t_mm[r] = M[r][3];
+  }
+  return pose;
+}
+
+/// Version 4's object coordinates: the stored codes (in obj_x/y/z's bits) unzigzagged plus the
+/// prediction from the decoded depth, the camera and each instance's pose.
+void add_predictions(const Imf::Header& header, const std::string& where, LabelImage& labels) {
+  const Intrinsics camera = camera_of(header, where);
+  std::map<uint32_t, Pose> poses;
+  uint32_t cached_instance = 0;
+  const Pose* pose = nullptr;
+  const size_t w = static_cast<size_t>(labels.width), h = static_cast<size_t>(labels.height);
+  float* const obj[] = {labels.obj_x.data(), labels.obj_y.data(), labels.obj_z.data()};
+  for (size_t v = 0, i = 0; v < h; ++v) {
+    for (size_t u = 0; u < w; ++u, ++i) {
+      const uint32_t instance = labels.instance[i];
+      std::array<float, 3> p{};
+      if (instance != 0) {
+        if (instance != cached_instance) {
+          auto found = poses.find(instance);
+          if (found == poses.end())
+            found = poses.emplace(instance, pose_of(header, instance, u, v, where)).first;
+          pose = &found->second;
+          cached_instance = instance;
+        }
+        p = predict_object_coordinates(static_cast<int>(u), static_cast<int>(v), labels.depth_mm[i],
+                                       camera, *pose);
+      }
+      for (size_t axis = 0; axis < 3; ++axis) {
+        const uint32_t bits = unzigzag(float_bits(obj[axis][i])) + float_bits(p[axis]);
+        std::memcpy(obj[axis] + i, &bits, 4);
+      }
+    }
+  }
+}
+
+/// The compact versions' pixels: the uint maps as they are, the coded float maps as 32-bit
+/// codes (high and low halves joined), then decoded: the depth (and, before version 4, the
+/// object coordinates) summed back along its rows, version 4's object coordinates predicted.
+void read_compact_pixels(Imf::InputFile& in, const Imath::Box2i& window, LabelFormat format,
+                         const std::string& where, LabelImage& labels) {
   const size_t w = static_cast<size_t>(labels.width), n = labels.pixel_count();
   const auto& names = coded_channel_names();
   std::vector<std::vector<uint16_t>> halves(2 * kCodedMaps.size(), std::vector<uint16_t>(n));
@@ -713,19 +915,27 @@ void read_compact_pixels(Imf::InputFile& in, const Imath::Box2i& window, LabelIm
                 Imf::Slice(Imf::UINT, reinterpret_cast<char*>(labels.region.data()), 4, 4 * w));
   in.setFrameBuffer(buffer);
   in.readPixels(window.min.y, window.max.y);
+  const bool predicted = format == LabelFormat::kPredicted;
   float* const maps[] = {labels.depth_mm.data(), labels.obj_x.data(), labels.obj_y.data(),
                          labels.obj_z.data()};
   for (size_t m = 0; m < kCodedMaps.size(); ++m) {
     const uint16_t* hi = halves[2 * m].data();
     const uint16_t* lo = halves[2 * m + 1].data();
+    const bool summed = m == 0 || !predicted;
     for (size_t row = 0; row < n; row += w) {
       uint32_t bits = 0;
       for (size_t i = row; i < row + w; ++i) {
-        bits += (static_cast<uint32_t>(hi[i]) << 16) | lo[i];
+        const uint32_t code = (static_cast<uint32_t>(hi[i]) << 16) | lo[i];
+        if (!summed) {
+          bits = code;  // add_predictions() decodes it
+        } else {
+          bits += predicted ? unzigzag(code) : code;
+        }
         std::memcpy(maps[m] + i, &bits, 4);
       }
     }
   }
+  if (predicted) add_predictions(in.header(), where, labels);
 }
 
 /// The compact versions' residual maps: obj - anchor[region - 1] of each labelled pixel's object,
@@ -832,7 +1042,7 @@ LabelImage read_label_exr(const fs::path& file, int expected_width, int expected
       in.setFrameBuffer(frame_buffer(bases.data(), width));
       in.readPixels(data.min.y, data.max.y);
     } else {
-      read_compact_pixels(in, data, labels);
+      read_compact_pixels(in, data, format, where, labels);
       if (anchors) derive_residuals(labels, anchors);
     }
   } catch (const Error&) {

@@ -1,6 +1,6 @@
 #pragma once
 // The per-image label file labels/{im_id:06d}.exr (DESIGN.md section 3): one ZIP-compressed
-// scanline OpenEXR image, width x height, in one of two versions (README "The label file"):
+// scanline OpenEXR image, width x height, in one of four versions (README "The label file"):
 //
 // Version 1 (plain; no version attribute): every map as its own channel.
 //   instance             UINT   visible instance: gt index + 1, 0 for none
@@ -26,7 +26,22 @@
 // stored. Every labelled pixel, and every pixel where an object is hidden by other geometry
 // (what `verify` reads to tell occluders), keeps version 1's depth bit for bit.
 //
+// Version 4 (int attribute rdpnLabelVersion = 4; what `scenes` and `labels` write): version 3's
+// channels and depth region, each coded value z-coded (zigzag: zz(d) = (d << 1) ^ (d >> 31), d
+// as int32, so that small negative numbers keep their high bits 0), and the object coordinates
+// predicted from the stored depth with the camera and the instance's pose, which the header
+// carries (m33d rdpnCameraK: K row-major as BOP's cam_K; m44d rdpnPose.<instance>: [R t; 0 0 0 1]
+// row-major, cam_from_obj, mm):
+//   depth.dhi/.dlo    zz(bits(depth[u]) - bits(depth[u - 1])) along each row, as version 3
+//   obj.A.dhi/.dlo    zz(bits(obj.A) - bits(predicted obj.A)), 0 where instance is 0, where the
+//                     prediction (predict_object_coordinates below; double arithmetic, in this
+//                     order, rounded to float) is R^T (p - t) of p = ((u - cx) / fx * z,
+//                     (v - cy) / fy * z, z), z the stored depth: what the label pass computed up to
+//                     its rounding, so that about 7 bits per coordinate remain where version 3
+//                     stores about 15.
+//
 // Labels come from one ray through each pixel centre: never filtered or anti-aliased.
+#include <array>
 #include <cstddef>
 #include <cstdint>
 #include <filesystem>
@@ -35,6 +50,9 @@
 #include <vector>
 
 #include "render/geometry/anchors.h"
+#include "render/geometry/camera.h"
+#include "render/geometry/pose.h"
+#include "render/io/bop_io.h"
 
 namespace rdpn {
 
@@ -70,10 +88,17 @@ struct LabelExtent {
 };
 
 /// The versions of the label file (above).
-enum class LabelFormat { kPlain = 1, kCompact = 2, kCompactSilhouetteDepth = 3 };
+enum class LabelFormat {
+  kPlain = 1,
+  kCompact = 2,
+  kCompactSilhouetteDepth = 3,
+  kPredicted = 4,
+};
 /// What `scenes` and `labels` write unless told otherwise.
-inline constexpr LabelFormat kDefaultLabelFormat = LabelFormat::kCompactSilhouetteDepth;
-/// 1, 2 or 3 -> the format; throws rdpn::Error naming `where` for anything else.
+inline constexpr LabelFormat kDefaultLabelFormat = LabelFormat::kPredicted;
+/// True for the versions that keep the depth only inside the silhouettes (3 and 4).
+bool stores_silhouette_depth(LabelFormat format);
+/// 1, 2, 3 or 4 -> the format; throws rdpn::Error naming `where` for anything else.
 LabelFormat parse_label_format(int version, const std::string& where);
 
 /// How hard the writer compresses a version-2 or -3 file (the file decodes the same either way):
@@ -87,6 +112,25 @@ LabelCompression parse_label_compression(const std::string& text, const std::str
 /// The encoder's name: "fast" or "small".
 const char* to_string(LabelCompression compression);
 
+/// What version 4 predicts the object coordinates from, besides the stored depth: the frame's
+/// camera (pixel centres at integer (u, v), DESIGN.md) and the pose of instance i (gt index + 1)
+/// at cam_from_obj[i - 1]. Written into the file's header.
+struct LabelGeometry {
+  Intrinsics camera;
+  std::vector<Pose> cam_from_obj;
+};
+
+/// The geometry of an image of scene_gt.json / scene_camera.json: its camera and the poses of
+/// its instances in gt order.
+LabelGeometry label_geometry(const Intrinsics& camera, const std::vector<GtInstance>& instances);
+
+/// Version 4's prediction of the object coordinates (x, y, z, mm) seen at pixel (u, v) at depth
+/// z_mm: R^T (p - t) with p = ((u - cx) / fx * z, (v - cy) / fy * z, z), each coordinate
+/// (R(0, k) q.x + R(1, k) q.y) + R(2, k) q.z in double, rounded to float. Writer and reader (and
+/// any other decoder) must compute exactly this; label_file.cc is built without FMA contraction.
+std::array<float, 3> predict_object_coordinates(int u, int v, float z_mm, const Intrinsics& camera,
+                                                const Pose& cam_from_obj);
+
 /// The anchors of the object that instance `instance` (gt index + 1) shows; null when there is
 /// no such instance.
 using InstanceAnchors = std::function<const AnchorSet*(uint32_t instance)>;
@@ -95,15 +139,18 @@ using InstanceAnchors = std::function<const AnchorSet*(uint32_t instance)>;
 /// lets the encoder skip the zeros outside it); the file does not depend on it. The compact
 /// versions ignore the residual maps (they may be empty). Version 3 needs `depth_region`: one
 /// byte per pixel, row-major, non-zero inside the union of the instances' silhouettes (where
-/// the depth map is stored); the other versions ignore it.
+/// the depth map is stored), and so does version 4, which also needs `geometry` with a pose for
+/// every instance of `labels`; the other versions ignore them.
 void write_label_exr(const std::filesystem::path& file, const LabelImage& labels,
                      const LabelExtent& extent = {}, LabelFormat format = LabelFormat::kPlain,
                      LabelCompression compression = LabelCompression::kFast,
-                     const std::vector<uint8_t>& depth_region = {});
+                     const std::vector<uint8_t>& depth_region = {},
+                     const LabelGeometry& geometry = {});
 
 /// Reads a label file of any version; throws rdpn::Error naming the file and the channel that
 /// is missing or of the wrong type, for a missing, truncated or non-EXR file, for an unknown
-/// version, and for a data window that is not the display window starting at (0, 0). A
+/// version, for a data window that is not the display window starting at (0, 0), and for a
+/// version-4 file whose header lacks the camera or the pose of an instance it shows. A
 /// compact file's residual maps are derived with `anchors` (NaN at pixels whose instance has
 /// no anchors or whose region is not one of them: `verify` reports those), or left empty
 /// without them.

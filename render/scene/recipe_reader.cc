@@ -344,7 +344,7 @@ void read_render(const Ctx& ctx, const YAML::Node& node, Recipe& r) {
                                                 : ToneMap::kClamp;
   read_bool(ctx, path, node, "labels", s.write_labels);
   int label_version = static_cast<int>(s.label_format);
-  read_int(ctx, path, node, "label_version", label_version, 1, 3);
+  read_int(ctx, path, node, "label_version", label_version, 1, 4);
   s.label_format = parse_label_format(label_version, join(path, "label_version"));
   std::string compression = to_string(s.label_compression);
   read_choice(ctx, path, node, "label_compression", compression, {"fast", "small"});

@@ -54,6 +54,17 @@ int main(int argc, char** argv) {
   rdpn::write_label_exr(dir / "6x4_silhouette_depth.exr", floor, {},
                         rdpn::LabelFormat::kCompactSilhouetteDepth, rdpn::LabelCompression::kFast,
                         region);
+  // Version 4: the same frame, its object coordinates predicted with a camera and two poses.
+  rdpn::LabelGeometry geometry;
+  geometry.camera.fx = geometry.camera.fy = 500.0;
+  geometry.camera.cx = 3.0;
+  geometry.camera.cy = 2.0;
+  geometry.cam_from_obj.resize(4);
+  for (size_t i = 0; i < geometry.cam_from_obj.size(); ++i) {
+    geometry.cam_from_obj[i].t_mm = {10.0 * static_cast<double>(i), -5.0, 900.0};
+  }
+  rdpn::write_label_exr(dir / "6x4_predicted.exr", floor, {}, rdpn::LabelFormat::kPredicted,
+                        rdpn::LabelCompression::kFast, region, geometry);
   const rdpn::LabelImage wide = labels(24, 20, 5, 19, 3, 17);
   rdpn::LabelExtent extent;
   for (int v = 0; v < wide.height; ++v) {

@@ -268,10 +268,11 @@ _EXR_TYPES = {0: ("I", 4), 1: ("e", 2), 2: ("f", 4)}  # UINT, HALF, FLOAT
 def read_exr_channels(path):
     """{channel name: HxW numpy array} of a scanline OpenEXR file (no tiles, no multipart).
 
-    HALF channels come as their raw uint16 bits. A version-2 label file's coded maps (M.dhi and
+    HALF channels come as their raw uint16 bits. A compact label file's coded maps (M.dhi and
     M.dlo, README "The label file") are also decoded here, independently of the project's reader,
-    into float32 maps named M: the running sum along each row of (dhi << 16 | dlo) mod 2^32 is
-    the float's bit pattern."""
+    into float32 maps named M: in versions 2 and 3 the running sum along each row of
+    (dhi << 16 | dlo) mod 2^32 is the float's bit pattern; version 4's codes are zigzag-coded, and
+    its object coordinates are the code plus the prediction from depth, camera and pose."""
     import numpy as np
 
     with open(path, "rb") as f:
@@ -331,7 +332,40 @@ def read_exr_channels(path):
                 nbytes = _EXR_TYPES[ptype][1]
                 out[name][row] = np.frombuffer(block, dtype=dtypes[ptype], count=width, offset=q)
                 q += nbytes * width
-    for name in [n[:-4] for n in out if n.endswith(".dhi")]:
-        d = (out[name + ".dhi"].astype(np.uint32) << np.uint32(16)) | out[name + ".dlo"]
-        out[name] = np.cumsum(d, axis=1, dtype=np.uint32).view(np.float32)
+    version = struct.unpack("<i", header["rdpnLabelVersion"])[0] if "rdpnLabelVersion" in header else 1
+    codes = {name[:-4]: (out[name].astype(np.uint32) << np.uint32(16)) | out[name[:-4] + ".dlo"]
+             for name in out if name.endswith(".dhi")}
+    if version < 4:
+        for name, d in codes.items():
+            out[name] = np.cumsum(d, axis=1, dtype=np.uint32).view(np.float32)
+        return out
+    # Version 4: zigzag codes; depth summed along rows; obj = code + the prediction from the depth,
+    # the camera (rdpnCameraK) and the instance's pose (rdpnPose.<i>), in float64 in the order
+    # of render/io/label_file.h's predict_object_coordinates, rounded to float32.
+    def unzigzag(z):
+        return (z >> np.uint32(1)) ^ (np.uint32(0) - (z & np.uint32(1)))
+    out["depth"] = np.cumsum(unzigzag(codes["depth"]), axis=1, dtype=np.uint32).view(np.float32)
+    K = np.array(struct.unpack("<9d", header["rdpnCameraK"])).reshape(3, 3)
+    fx, cx, fy, cy = K[0, 0], K[0, 2], K[1, 1], K[1, 2]
+    instance = out["instance"]
+    v, u = np.nonzero(instance)
+    z = out["depth"][v, u].astype(np.float64)
+    x = (u.astype(np.float64) - cx) / fx * z
+    y = (v.astype(np.float64) - cy) / fy * z
+    predicted = np.zeros((3, u.size), dtype=np.float32)
+    for i in np.unique(instance[v, u]):
+        key = "rdpnPose.%d" % i
+        if key not in header:
+            raise CheckFailed("%s: instance %d has no header attribute %s" % (path, i, key))
+        M = np.array(struct.unpack("<16d", header[key])).reshape(4, 4)
+        R, t = M[:3, :3], M[:3, 3]
+        sel = instance[v, u] == i
+        qx, qy, qz = x[sel] - t[0], y[sel] - t[1], z[sel] - t[2]
+        for k in range(3):
+            predicted[k, sel] = (R[0, k] * qx + R[1, k] * qy + R[2, k] * qz).astype(np.float32)
+    for k, axis in enumerate("XYZ"):
+        bits = unzigzag(codes["obj." + axis])
+        with np.errstate(over="ignore"):
+            bits[v, u] += predicted[k].view(np.uint32)
+        out["obj." + axis] = bits.view(np.float32)
     return out

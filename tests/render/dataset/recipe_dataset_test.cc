@@ -293,10 +293,11 @@ TEST_F(RecipeDataset, NoiseFreeOutputPassesVerifyAndNoiseStaysOutOfTheLabels) {
   EXPECT_GT(differ, 20);
 }
 
-// Label file version 3 (the default) keeps version 2's depth bit for bit inside the union of the
-// instances' silhouettes (mask/, OpenCV pixel centres) and 0 outside, where the floor, the walls
-// and the distractors are; every other map is version 2's.
-TEST_F(RecipeDataset, VersionThreeKeepsTheDepthInsideTheSilhouettes) {
+// Label file version 4 (the default; version 3's depth rule, the object coordinates predicted from
+// depth and pose) keeps version 2's depth bit for bit inside the union of the instances'
+// silhouettes (mask/, OpenCV pixel centres) and 0 outside, where the floor, the walls and the
+// distractors are; every other map is version 2's, bit for bit.
+TEST_F(RecipeDataset, DefaultVersionKeepsTheDepthInsideTheSilhouettesAndEveryOtherMap) {
   std::string text = kRecipe;
   text.replace(text.find("scenes: 4"), 9, "scenes: 2");
   const std::string spp = "render: {spp: 2}";
@@ -313,7 +314,7 @@ TEST_F(RecipeDataset, VersionThreeKeepsTheDepthInsideTheSilhouettes) {
     const ScenePaths v3{dir_ / "v3" / "train_pbr" / zero_padded6(scene)};
     const auto gt = read_scene_gt(v3.scene_gt());
     for (const auto& [im_id, instances] : gt) {
-      ASSERT_EQ(label_file_format(v3.labels(im_id)), LabelFormat::kCompactSilhouetteDepth);
+      ASSERT_EQ(label_file_format(v3.labels(im_id)), LabelFormat::kPredicted);
       const LabelImage a = read_label_exr(v2.labels(im_id)), b = read_label_exr(v3.labels(im_id));
       ASSERT_TRUE(b.has_size(64, 48));
       std::vector<uint8_t> inside(b.pixel_count(), 0);
@@ -323,7 +324,10 @@ TEST_F(RecipeDataset, VersionThreeKeepsTheDepthInsideTheSilhouettes) {
       }
       EXPECT_EQ(a.instance, b.instance);
       EXPECT_EQ(a.region, b.region);
-      EXPECT_TRUE(a.obj_x == b.obj_x && a.obj_y == b.obj_y && a.obj_z == b.obj_z);
+      for (const auto& [x, y] : {std::pair{&a.obj_x, &b.obj_x}, std::pair{&a.obj_y, &b.obj_y},
+                                 std::pair{&a.obj_z, &b.obj_z}}) {
+        ASSERT_EQ(std::memcmp(x->data(), y->data(), 4 * x->size()), 0) << v3.labels(im_id);
+      }
       for (size_t i = 0; i < inside.size(); ++i) {
         const float expected = inside[i] ? a.depth_mm[i] : 0.0f;
         ASSERT_EQ(std::memcmp(&b.depth_mm[i], &expected, 4), 0)
@@ -336,7 +340,7 @@ TEST_F(RecipeDataset, VersionThreeKeepsTheDepthInsideTheSilhouettes) {
   }
   EXPECT_EQ(frames, 4u);
   EXPECT_GT(dropped, 1000u) << "no floor or wall depth was dropped: the test shows nothing";
-  std::cout << "version 3: " << dropped << " background depths dropped, " << kept_background
+  std::cout << "version 4: " << dropped << " background depths dropped, " << kept_background
             << " kept where geometry hides an instance\n";
 }
 

@@ -26,6 +26,7 @@
 #include <ImfFrameBuffer.h>
 #include <ImfHeader.h>
 #include <ImfInputFile.h>
+#include <ImfMatrixAttribute.h>
 #define RDPN_TEST_HAVE_IMF 1
 #endif
 
@@ -515,15 +516,15 @@ TEST(LabelFileCompact, HeaderNamesTheVersionAndTheCodedChannels) {
 }
 
 TEST(LabelFileCompact, UnknownVersionIsAnErrorNamingTheAttribute) {
-  const fs::path file = test::fresh_temp_dir() / "v4.exr";
+  const fs::path file = test::fresh_temp_dir() / "v5.exr";
   write_label_exr(file, consistent_labels(16, 12, 25), {}, LabelFormat::kCompact);
   std::string bytes = read_file(file);
   const size_t at = bytes.find(std::string("rdpnLabelVersion") + '\0' + "int" + '\0');
   ASSERT_NE(at, std::string::npos);
-  bytes[at + 17 + 4 + 4] = 4;  // name, type, size, then the value's low byte
+  bytes[at + 17 + 4 + 4] = 5;  // name, type, size, then the value's low byte
   test::write_text(file, bytes);
   EXPECT_EQ(test::error_of([&] { read_label_exr(file); }),
-            file.string() + ": rdpnLabelVersion: expected 1 (no attribute), 2 or 3, found 4");
+            file.string() + ": rdpnLabelVersion: expected 1 (no attribute), 2, 3 or 4, found 5");
 }
 
 // --- version 3 (compact, depth inside the silhouettes) --------------------------------------
@@ -588,9 +589,183 @@ TEST(LabelFileSilhouetteDepth, HeaderNamesVersionThreeAndTheRegionIsRequired) {
                InternalError);
   EXPECT_FALSE(fs::exists(other));
   EXPECT_EQ(parse_label_format(3, "x"), LabelFormat::kCompactSilhouetteDepth);
-  EXPECT_EQ(test::error_of([] { parse_label_format(4, "recipe.yaml: render.label_version"); }),
-            "recipe.yaml: render.label_version: label version: expected 1 (plain), 2 (compact) or "
-            "3 (compact, depth inside the silhouettes), found 4");
+  EXPECT_EQ(parse_label_format(4, "x"), LabelFormat::kPredicted);
+  EXPECT_EQ(test::error_of([] { parse_label_format(5, "recipe.yaml: render.label_version"); }),
+            "recipe.yaml: render.label_version: label version: expected 1 (plain), 2 (compact), 3 "
+            "(compact, depth inside the silhouettes) or 4 (version 3 with predicted object "
+            "coordinates), found 5");
+}
+
+// --- version 4 (object coordinates predicted from depth, camera and pose) -------------------
+
+/// A camera and poses for instances 1 and 2 of consistent_labels (any geometry decodes exactly;
+/// only the size depends on how well it predicts).
+LabelGeometry test_geometry(int width, int height) {
+  LabelGeometry geometry;
+  geometry.camera.fx = 572.4;
+  geometry.camera.fy = 573.6;
+  geometry.camera.cx = 0.5 * width + 3.25;
+  geometry.camera.cy = 0.5 * height - 1.5;
+  Pose a, b;
+  a.R = Eigen::AngleAxisd(0.7, Eigen::Vector3d(1, 2, 3).normalized()).toRotationMatrix();
+  a.t_mm = {-40.5, 12.25, 900.0};
+  b.R = Eigen::AngleAxisd(-2.1, Eigen::Vector3d(-1, 0.5, 0.2).normalized()).toRotationMatrix();
+  b.t_mm = {60.0, -30.0, 1100.0};
+  geometry.cam_from_obj = {a, b};
+  return geometry;
+}
+
+/// `labels` as a version-3 or -4 file stores them: depth 0 outside `region`.
+LabelImage with_depth_region(LabelImage labels, const std::vector<uint8_t>& region) {
+  for (size_t i = 0; i < region.size(); ++i) {
+    if (!region[i]) labels.depth_mm[i] = 0.0f;
+  }
+  return labels;
+}
+
+TEST(LabelFilePredicted, RoundTripIsBitExactWithAnyGeometry) {
+  const fs::path dir = test::fresh_temp_dir();
+  for (const auto& [w, h] :
+       {std::pair{64, 48}, std::pair{1, 1}, std::pair{3, 7}, std::pair{641, 17}}) {
+    const LabelImage labels = consistent_labels(w, h, 41);
+    const std::vector<uint8_t> region = test_depth_region(labels);
+    for (const LabelCompression compression : {LabelCompression::kFast, LabelCompression::kSmall}) {
+      write_label_exr(dir / "l.exr", labels, {}, LabelFormat::kPredicted, compression, region,
+                      test_geometry(w, h));
+      EXPECT_EQ(label_file_format(dir / "l.exr"), LabelFormat::kPredicted);
+      expect_equal_labels(read_label_exr(dir / "l.exr", w, h, kTestAnchors),
+                          with_depth_region(labels, region));
+    }
+  }
+}
+
+/// A rough tilted plane of instance 1 (a scanned mesh's relief of +-2 mm) as the label pass sees
+/// it through test_geometry's camera: the depth of each pixel's ray (float) and the object
+/// coordinates of the hit, computed in float from the double hit point (so a few ulps from what
+/// the stored depth predicts), and noisy from one pixel to the next, as on the LM-O models.
+LabelImage rough_plane_labels(int width, int height, const LabelGeometry& geometry) {
+  LabelImage labels;
+  labels.resize(width, height);
+  const Pose& pose = geometry.cam_from_obj[0];
+  const Eigen::Vector3d normal = pose.R.col(2);  // the plane z_obj = 0
+  std::mt19937 random(44);
+  std::uniform_real_distribution<double> relief(-2.0, 2.0);
+  for (int v = 0; v < height; ++v) {
+    for (int u = 0; u < width; ++u) {
+      const size_t i = static_cast<size_t>(v) * width + u;
+      const Eigen::Vector3d ray = geometry.camera.ray_direction_z1(u, v);
+      const double z = normal.dot(pose.t_mm) / normal.dot(ray) + relief(random);
+      const Eigen::Vector3f obj = (pose.R.transpose() * (ray * z - pose.t_mm)).cast<float>();
+      labels.instance[i] = 1;
+      labels.region[i] = 1;
+      labels.depth_mm[i] = static_cast<float>(z);
+      labels.obj_x[i] = obj.x();
+      labels.obj_y[i] = obj.y();
+      labels.obj_z[i] = obj.z();
+    }
+  }
+  return labels;
+}
+
+TEST(LabelFilePredicted, ObjectCoordinatesCostFewBitsWhereTheyFollowDepthAndPose) {
+  const fs::path dir = test::fresh_temp_dir();
+  const int w = 160, h = 120;
+  const LabelGeometry geometry = test_geometry(w, h);
+  const LabelImage labels = rough_plane_labels(w, h, geometry);
+  const std::vector<uint8_t> region(labels.pixel_count(), 1);
+  write_label_exr(dir / "v3.exr", labels, {}, LabelFormat::kCompactSilhouetteDepth,
+                  LabelCompression::kFast, region);
+  write_label_exr(dir / "v4.exr", labels, {}, LabelFormat::kPredicted, LabelCompression::kFast,
+                  region, geometry);
+  const auto v3 = fs::file_size(dir / "v3.exr"), v4 = fs::file_size(dir / "v4.exr");
+  EXPECT_LT(v4, v3 * 6 / 10) << "version 3 " << v3 << " bytes, version 4 " << v4;
+  const LabelImage read = read_label_exr(dir / "v4.exr");
+  for (const auto& [a, b] :
+       {std::pair{&read.obj_x, &labels.obj_x}, std::pair{&read.obj_y, &labels.obj_y},
+        std::pair{&read.obj_z, &labels.obj_z}, std::pair{&read.depth_mm, &labels.depth_mm}}) {
+    EXPECT_TRUE(bitwise_equal(*a, *b));
+  }
+  // The prediction is the documented formula: pixel (u, v) at depth z through the camera, in
+  // the object frame.
+  const std::array<float, 3> p = predict_object_coordinates(
+      17, 5, labels.depth_mm[5 * w + 17], geometry.camera, geometry.cam_from_obj[0]);
+  const Eigen::Vector3d expected = geometry.cam_from_obj[0].inverse().apply(
+      geometry.camera.back_project(17, 5, labels.depth_mm[5 * w + 17]));
+  for (int k = 0; k < 3; ++k) EXPECT_NEAR(p[k], expected[k], 1e-4) << k;
+}
+
+TEST(LabelFilePredicted, HeaderCarriesTheCameraAndEveryPose) {
+  const fs::path file = test::fresh_temp_dir() / "000000.exr";
+  const LabelImage labels = consistent_labels(32, 24, 42);
+  LabelGeometry geometry = test_geometry(32, 24);
+  // 11 poses: "rdpnPose.10" sorts before "rdpnPose.2", and every one is written.
+  while (geometry.cam_from_obj.size() < 11)
+    geometry.cam_from_obj.push_back(geometry.cam_from_obj[0]);
+  write_label_exr(file, labels, {}, LabelFormat::kPredicted, LabelCompression::kFast,
+                  test_depth_region(labels), geometry);
+  const ExrHeader header = parse_exr_header(read_file(file));
+  EXPECT_EQ(header.attribute_types.at("rdpnCameraK"), "m33d");
+  EXPECT_EQ(header.attribute_types.at("rdpnLabelVersion"), "int");
+  for (int i = 1; i <= 11; ++i) {
+    EXPECT_EQ(header.attribute_types.at("rdpnPose." + std::to_string(i)), "m44d") << i;
+  }
+  EXPECT_EQ(
+      header.attribute_types.count("rdpnPose.0") + header.attribute_types.count("rdpnPose.12"), 0u);
+#ifdef RDPN_TEST_HAVE_IMF
+  Imf::InputFile in(file.c_str());
+  const auto& K = in.header().typedAttribute<Imf::M33dAttribute>("rdpnCameraK").value();
+  EXPECT_EQ(K[0][0], geometry.camera.fx);
+  EXPECT_EQ(K[0][2], geometry.camera.cx);
+  EXPECT_EQ(K[1][1], geometry.camera.fy);
+  EXPECT_EQ(K[1][2], geometry.camera.cy);
+  EXPECT_EQ(K[2][2], 1.0);
+  const auto& M = in.header().typedAttribute<Imf::M44dAttribute>("rdpnPose.2").value();
+  for (int r = 0; r < 3; ++r) {
+    for (int c = 0; c < 3; ++c) EXPECT_EQ(M[r][c], geometry.cam_from_obj[1].R(r, c));
+    EXPECT_EQ(M[r][3], geometry.cam_from_obj[1].t_mm[r]);
+  }
+  EXPECT_EQ(M[3][3], 1.0);
+#endif
+}
+
+/// `file` with the header bytes `from` replaced by `to` (the same length).
+void replace_in_file(const fs::path& file, const std::string& from, const std::string& to) {
+  std::string bytes = read_file(file);
+  const size_t at = bytes.find(from);
+  ASSERT_NE(at, std::string::npos) << from;
+  bytes.replace(at, from.size(), to);
+  test::write_text(file, bytes);
+}
+
+TEST(LabelFilePredicted, MissingPoseOrCameraIsAnErrorNamingTheAttribute) {
+  const fs::path dir = test::fresh_temp_dir();
+  const LabelImage labels = consistent_labels(16, 12, 43);
+  const std::vector<uint8_t> region = test_depth_region(labels);
+  size_t first_of_two = 0;
+  while (labels.instance[first_of_two] != 2) ++first_of_two;
+  const fs::path pose = dir / "pose.exr", camera = dir / "camera.exr";
+  for (const fs::path& file : {pose, camera}) {
+    write_label_exr(file, labels, {}, LabelFormat::kPredicted, LabelCompression::kFast, region,
+                    test_geometry(16, 12));
+  }
+  replace_in_file(pose, std::string("rdpnPose.2") + '\0', std::string("rdpnPose.7") + '\0');
+  EXPECT_EQ(test::error_of([&] { read_label_exr(pose); }),
+            pose.string() + ": rdpnPose.2: expected an m44d attribute (the pose of instance 2, " +
+                "shown at pixel (" + std::to_string(first_of_two % 16) + ", " +
+                std::to_string(first_of_two / 16) + ")), found none");
+  replace_in_file(camera, std::string("rdpnCameraK") + '\0', std::string("rdpnCameraQ") + '\0');
+  EXPECT_EQ(
+      test::error_of([&] { read_label_exr(camera); }),
+      camera.string() +
+          ": rdpnCameraK: expected an m33d attribute (version 4's camera matrix), found none");
+  // The writer needs a pose for every instance it stores.
+  LabelGeometry one_pose = test_geometry(16, 12);
+  one_pose.cam_from_obj.resize(1);
+  const fs::path other = dir / "one_pose.exr";
+  EXPECT_THROW(write_label_exr(other, labels, {}, LabelFormat::kPredicted, LabelCompression::kFast,
+                               region, one_pose),
+               InternalError);
+  EXPECT_FALSE(fs::exists(other));
 }
 
 TEST(LabelFileCompact, MissingCodedChannelIsAnError) {

@@ -140,7 +140,8 @@ int main(int argc, char** argv) {
     const fs::path out = work / "parts";
     fs::create_directories(out);
     double render = 0, render_into = 0, masks = 0, info = 0, png = 0, png_cv = 0, exr = 0,
-           exr_plain = 0, exr_small = 0, exr_zip4 = 0, exr_zip1 = 0, bop19 = 0;
+           exr_plain = 0, exr_small = 0, exr_zip4 = 0, exr_zip1 = 0, bop19 = 0, exr_v3 = 0;
+    size_t exr_v3_bytes = 0;
     size_t png_bytes = 0, png_cv_bytes = 0, exr_bytes = 0, exr_plain_bytes = 0, exr_small_bytes = 0,
            exr_zip4_bytes = 0;
     rdpn::RenderedFrame reused;         // render_into's buffers, as DatasetLabeler reuses them
@@ -182,12 +183,20 @@ int main(int argc, char** argv) {
         }
       }
       t = thread_cpu_ms();
-      // As the run does: version 3 with the silhouettes' union as its depth region.
+      // As the run does: version 4 with the silhouettes' union as its depth region.
       rdpn::silhouette_union(frame.amodal, frame.labels.width, frame.labels.height, depth_region);
       rdpn::write_label_exr(out / "labels.exr", frame.labels, frame.extent,
-                            rdpn::kDefaultLabelFormat, rdpn::LabelCompression::kFast, depth_region);
+                            rdpn::kDefaultLabelFormat, rdpn::LabelCompression::kFast, depth_region,
+                            rdpn::label_geometry(camera, frame_gt));
       exr += thread_cpu_ms() - t;
       exr_bytes += fs::file_size(out / "labels.exr");
+      t = thread_cpu_ms();
+      rdpn::silhouette_union(frame.amodal, frame.labels.width, frame.labels.height, depth_region);
+      rdpn::write_label_exr(out / "v3.exr", frame.labels, frame.extent,
+                            rdpn::LabelFormat::kCompactSilhouetteDepth,
+                            rdpn::LabelCompression::kFast, depth_region);
+      exr_v3 += thread_cpu_ms() - t;
+      exr_v3_bytes += fs::file_size(out / "v3.exr");
       t = thread_cpu_ms();
       rdpn::write_label_exr(out / "plain.exr", frame.labels, frame.extent,
                             rdpn::LabelFormat::kPlain);
@@ -195,8 +204,8 @@ int main(int argc, char** argv) {
       exr_plain_bytes += fs::file_size(out / "plain.exr");
       t = thread_cpu_ms();
       rdpn::write_label_exr(out / "small.exr", frame.labels, frame.extent,
-                            rdpn::kDefaultLabelFormat, rdpn::LabelCompression::kSmall,
-                            depth_region);
+                            rdpn::kDefaultLabelFormat, rdpn::LabelCompression::kSmall, depth_region,
+                            rdpn::label_geometry(camera, frame_gt));
       exr_small += thread_cpu_ms() - t;
       exr_small_bytes += fs::file_size(out / "small.exr");
       t = thread_cpu_ms();
@@ -218,18 +227,20 @@ int main(int argc, char** argv) {
         {"mask_visib (bop19, hidden parts traced)", bop19 / n},
         {"mask PNGs, encode + write (" + std::to_string(2 * instances / images) + ")", png / n},
         {"  before: OpenCV PNG encode only", png_cv / n},
-        {"label EXR (version 3, the default), depth region + encode + write", exr / n},
-        {"  label EXR version 3, --label-compression small", exr_small / n},
+        {"label EXR (version 4, the default), depth region + encode + write", exr / n},
+        {"  label EXR version 4, --label-compression small", exr_small / n},
+        {"  before: label EXR version 3", exr_v3 / n},
         {"  label EXR version 1 (plain), encode + write", exr_plain / n},
         {"  before: OpenEXR ZIP (level 4) + write", exr_zip4 / n},
         {"  OpenEXR ZIP level 1 + write", exr_zip1 / n}};
     std::printf("labels benchmark: %d LM-O frames (scene 2, %d instances), 640 x 480\n", images,
                 instances);
     std::printf(
-        "sizes per image: label EXR %.0f KB (small: %.0f KB; version 1: %.0f KB; version 1 by "
-        "OpenEXR's ZIP level 4: %.0f KB), mask PNG %.0f B (OpenCV: %.0f B)\n",
-        exr_bytes / 1024.0 / n, exr_small_bytes / 1024.0 / n, exr_plain_bytes / 1024.0 / n,
-        exr_zip4_bytes / 1024.0 / n, static_cast<double>(png_bytes) / (2 * instances),
+        "sizes per image: label EXR %.0f KB (small: %.0f KB; version 3: %.0f KB; version 1: %.0f "
+        "KB; version 1 by OpenEXR's ZIP level 4: %.0f KB), mask PNG %.0f B (OpenCV: %.0f B)\n",
+        exr_bytes / 1024.0 / n, exr_small_bytes / 1024.0 / n, exr_v3_bytes / 1024.0 / n,
+        exr_plain_bytes / 1024.0 / n, exr_zip4_bytes / 1024.0 / n,
+        static_cast<double>(png_bytes) / (2 * instances),
         static_cast<double>(png_cv_bytes) / (2 * instances));
   }
   std::printf("\nparts, one thread, CPU ms per image:\n");

@@ -59,7 +59,7 @@ set_source_files_properties(io/label_file.cc PROPERTIES COMPILE_OPTIONS -ffp-con
 
 # appearance: the PBR-like integrator, materials, textures, shading, sensor noise.
 rdpn_layer(render/appearance rdpn_render_appearance
-  SOURCES appearance/materials.cc appearance/pbr_brdf.cc appearance/pbr_lights.cc
+  SOURCES appearance/display_byte.cc appearance/materials.cc appearance/pbr_brdf.cc appearance/pbr_lights.cc
           appearance/pbr_renderer.cc appearance/pbr_sampling.cc appearance/pbr_surface.cc
           appearance/procedural_texture.cc appearance/sensor_noise.cc appearance/shading.cc
           appearance/tone_mapping.cc

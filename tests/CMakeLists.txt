@@ -4,6 +4,7 @@ include(GoogleTest)
 set(RDPN_SHARED_DIR "${PROJECT_SOURCE_DIR}/../shared" CACHE PATH "Shared reference data folder")
 
 add_executable(rdpn_render_tests
+  render/appearance/display_byte_test.cc
   render/appearance/pbr_light_sampling_test.cc
   render/appearance/pbr_renderer_test.cc
   render/appearance/sensor_noise_test.cc

@@ -5,39 +5,73 @@
 
 #include <algorithm>
 #include <cmath>
+#include <vector>
 
+#include "render/appearance/display_byte.h"
 #include "render/util/random.h"
 
 namespace rdpn {
 namespace {
 
-// Smooth value noise in [0, 1] on a lattice of `cell` pixels, hashed from the seed.
-double value_noise(uint64_t seed, double x, double y) {
-  const double fx = std::floor(x), fy = std::floor(y);
-  auto lattice = [seed](int64_t i, int64_t j) {
-    return static_cast<double>(mix64(seed ^ mix64(static_cast<uint64_t>(i) * 73856093ull ^
-                                                  static_cast<uint64_t>(j) * 19349663ull)) >>
+// Smooth value noise in [0, 1] on a lattice of `cell` pixels, hashed from the seed, along one
+// image row: the lattice values the row reads are hashed once per row, not per pixel.
+class RowValueNoise {
+ public:
+  /// The noise at (u / cell, v / cell) for u in [0, width).
+  RowValueNoise(uint64_t seed, double cell, int v, int width) : seed_(seed), cell_(cell) {
+    const double y = v / cell;
+    const double fy = std::floor(y);
+    j_ = static_cast<int64_t>(fy);
+    const double ty = y - fy;
+    sy_ = ty * ty * (3 - 2 * ty);
+    const int64_t last = static_cast<int64_t>(std::floor((width - 1) / cell)) + 1;
+    for (int64_t i = 0; i <= last; ++i) {
+      top_.push_back(lattice(i, j_));
+      bottom_.push_back(lattice(i, j_ + 1));
+    }
+  }
+
+  double at(int u) const {
+    const double x = u / cell_;
+    const double fx = std::floor(x);
+    const size_t i = static_cast<size_t>(fx);
+    const double tx = x - fx;
+    const double sx = tx * tx * (3 - 2 * tx);
+    const double top = top_[i] * (1 - sx) + top_[i + 1] * sx;
+    const double bottom = bottom_[i] * (1 - sx) + bottom_[i + 1] * sx;
+    return top * (1 - sy_) + bottom * sy_;
+  }
+
+ private:
+  double lattice(int64_t i, int64_t j) const {
+    return static_cast<double>(mix64(seed_ ^ mix64(static_cast<uint64_t>(i) * 73856093ull ^
+                                                   static_cast<uint64_t>(j) * 19349663ull)) >>
                                11) *
            0x1.0p-53;
-  };
-  const int64_t i = static_cast<int64_t>(fx), j = static_cast<int64_t>(fy);
-  const double tx = x - fx, ty = y - fy;
-  const double sx = tx * tx * (3 - 2 * tx), sy = ty * ty * (3 - 2 * ty);
-  const double top = lattice(i, j) * (1 - sx) + lattice(i + 1, j) * sx;
-  const double bottom = lattice(i, j + 1) * (1 - sx) + lattice(i + 1, j + 1) * sx;
-  return top * (1 - sy) + bottom * sy;
-}
+  }
 
-Eigen::Vector3f background(uint64_t seed, int u, int v, const Eigen::Vector3f& tint) {
-  const double n =
-      0.6 * value_noise(seed, u / 64.0, v / 64.0) + 0.4 * value_noise(seed + 1, u / 12.0, v / 12.0);
-  return tint * static_cast<float>(0.15 + 0.35 * n);
-}
+  uint64_t seed_;
+  double cell_;
+  int64_t j_ = 0;
+  double sy_ = 0;
+  std::vector<double> top_, bottom_;  // lattice(i, j), lattice(i, j + 1) for i = 0, 1, ...
+};
 
-uint8_t encode(float linear) {
-  const float gamma = std::pow(std::clamp(linear, 0.f, 1.f), 1.f / 2.2f);
-  return static_cast<uint8_t>(std::lround(gamma * 255.f));
-}
+/// The background of row v: two octaves of value noise (cells of 64 and 12 pixels) times `tint`.
+class BackgroundRow {
+ public:
+  BackgroundRow(uint64_t seed, int v, int width, const Eigen::Vector3f& tint)
+      : coarse_(seed, 64.0, v, width), fine_(seed + 1, 12.0, v, width), tint_(tint) {}
+
+  Eigen::Vector3f at(int u) const {
+    const double n = 0.6 * coarse_.at(u) + 0.4 * fine_.at(u);
+    return tint_ * static_cast<float>(0.15 + 0.35 * n);
+  }
+
+ private:
+  RowValueNoise coarse_, fine_;
+  Eigen::Vector3f tint_;
+};
 
 }  // namespace
 
@@ -63,11 +97,12 @@ cv::Mat shade_simple(const LabelRenderer& renderer, const Intrinsics& camera,
   tbb::parallel_for(tbb::blocked_range<int>(0, camera.height, 16), [&](const auto& rows) {
     for (int v = rows.begin(); v != rows.end(); ++v) {
       auto* row = image.ptr<cv::Vec3b>(v);
+      const BackgroundRow background(background_seed, v, camera.width, tint);
       for (int u = 0; u < camera.width; ++u) {
         const RayHit& hit = hits[static_cast<size_t>(v) * camera.width + u];
         Eigen::Vector3f rgb;
         if (!hit.hit()) {
-          rgb = background(background_seed, u, v, tint);
+          rgb = background.at(u);
         } else {
           const TriangleMesh& mesh = *meshes[hit.instance];
           const auto& face = mesh.faces[hit.triangle];
@@ -96,7 +131,7 @@ cv::Mat shade_simple(const LabelRenderer& renderer, const Intrinsics& camera,
           rgb = albedo * (0.15f + 0.85f * diffuse);
         }
         // OpenCV images are BGR.
-        row[u] = cv::Vec3b(encode(rgb.z()), encode(rgb.y()), encode(rgb.x()));
+        row[u] = cv::Vec3b(gamma22_byte(rgb.z()), gamma22_byte(rgb.y()), gamma22_byte(rgb.x()));
       }
     }
   });

@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstdint>
 
+#include "render/appearance/display_byte.h"
 #include "render/util/error.h"
 
 namespace rdpn {
@@ -22,8 +23,7 @@ cv::Mat tone_map_to_bgr(const cv::Mat& linear_rgb, float exposure, ToneMap tone_
         for (int c = 0; c < 3; ++c) {
           float x = in[u][c] * exposure;
           if (!(x > 0.f)) x = 0.f;  // also NaN
-          const float display = linear_to_srgb(std::min(tone_curve(x, tone_map), 1.f));
-          out[u][2 - c] = static_cast<uint8_t>(std::lround(display * 255.f));
+          out[u][2 - c] = srgb_byte(std::min(tone_curve(x, tone_map), 1.f));
         }
       }
     }

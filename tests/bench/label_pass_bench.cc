@@ -6,6 +6,7 @@
 //   labels+am the label pass with the amodal silhouettes of every instance (the full pass)
 //   bop19     mask_visib by BOP's bop19 rule (what `scenes` writes: hidden pixels traced alone)
 //   partition mask_visib by the instance-id partition (what `scenes` wrote before), for reference
+//   rgb       the simple shading of `scenes`' labels-only frames (render.mode: simple)
 //   write     encoding and writing every file of a frame (depth, masks, labels EXR, rgb)
 // Every figure is the median over rounds in which all variants run back to back, and the ratios
 // to the floor are taken within this one run.
@@ -25,18 +26,10 @@
 #include "render/io/bop_io.h"
 #include "render/models/object_db.h"
 #include "render/raycast/label_renderer.h"
+#include "tests/bench/bench_stats.h"
 
 namespace fs = std::filesystem;
 using Clock = std::chrono::steady_clock;
-
-namespace {
-
-double median(std::vector<double> values) {
-  std::sort(values.begin(), values.end());
-  return values[values.size() / 2];
-}
-
-}  // namespace
 
 int main(int argc, char** argv) {
   const fs::path lmo = argc > 1 ? fs::path(argv[1]) : fs::path("../shared/data/lmo");
@@ -102,14 +95,13 @@ int main(int argc, char** argv) {
          rdpn::partition_masks(rendered[i].labels, static_cast<int>(frames[i].second.size()));
        },
        {}},
-      {"write",
+      {"rgb",
        [&](size_t i) {
-         rdpn::FrameRecord& record = records[i];
-         record.rgb =
+         records[i].rgb =
              rdpn::shade_simple(renderer, frames[i].first, frames[i].second, rendered[i].hits, 1);
-         rdpn::write_frame_files(paths, record, {});
        },
        {}},
+      {"write", [&](size_t i) { rdpn::write_frame_files(paths, records[i], {}); }, {}},
   };
   for (int round = 0; round < rounds; ++round) {
     for (Variant& variant : variants) {
@@ -119,19 +111,25 @@ int main(int argc, char** argv) {
       variant.fps.push_back(frames.size() / seconds);
     }
   }
-  const double floor_fps = median(variants[0].fps);
+  const double floor_fps = rdpn::bench::median(variants[0].fps);
   std::printf(
       "label pass benchmark: %zu LM-O frames (8 objects, 640 x 480), %d threads, %d rounds\n",
       frames.size(), threads, rounds);
   std::printf("%-10s %10s %10s %16s\n", "pass", "frames/s", "ms/frame", "time / bare pass");
   for (const Variant& variant : variants) {
-    const double fps = median(variant.fps);
+    const double fps = rdpn::bench::median(variant.fps);
     std::printf("%-10s %10.1f %10.2f %16.2f\n", variant.name.c_str(), fps, 1000.0 / fps,
                 floor_fps / fps);
   }
-  const double full =
-      1.0 / median(variants[3].fps) + 1.0 / median(variants[4].fps) + 1.0 / median(variants[6].fps);
-  std::printf("everything (labels+am + bop19 + write): %.1f frames/s\n", 1.0 / full);
+  // A labels-only frame of `scenes`: the full pass, mask_visib, the simple RGB, every file.
+  double full = 0;
+  for (const char* name : {"labels+am", "bop19", "rgb", "write"}) {
+    for (const Variant& variant : variants) {
+      if (variant.name == name) full += 1.0 / rdpn::bench::median(variant.fps);
+    }
+  }
+  std::printf("everything (labels+am + bop19 + rgb + write): %.1f frames/s, %.2f x the bare pass\n",
+              1.0 / full, full * floor_fps);
   fs::remove_all(out);
   return 0;
 }

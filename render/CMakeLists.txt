@@ -20,7 +20,7 @@ rdpn_layer(render/util rdpn_render_util
 
 # io/codec: byte-level encoders and decoders (deflate of runs, LZ deflate, grayscale PNG).
 rdpn_layer(render/io/codec rdpn_render_codec
-  SOURCES io/codec/lz_deflate.cc io/codec/png_gray.cc io/codec/run_deflate.cc
+  SOURCES io/codec/lz_deflate.cc io/codec/png_deflate.cc io/codec/png_gray.cc io/codec/run_deflate.cc
   DEPENDS render/util
   PRIVATE_LINK ${LIBDEFLATE_LIBRARY})
 target_include_directories(rdpn_render_codec SYSTEM PRIVATE ${LIBDEFLATE_INCLUDE_DIR})

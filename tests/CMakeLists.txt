@@ -15,6 +15,7 @@ add_executable(rdpn_render_tests
   render/dataset/recipe_dataset_test.cc
   render/geometry/anchors_test.cc
   render/io/bop_io_test.cc
+  render/io/codec/png_deflate_test.cc
   render/io/codec/run_deflate_test.cc
   render/io/image_io_test.cc
   render/io/label_file_test.cc

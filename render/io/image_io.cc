@@ -10,6 +10,7 @@
 #include <string>
 
 #include "render/io/codec/byte_runs.h"
+#include "render/io/codec/png_deflate.h"
 #include "render/io/codec/png_gray.h"
 #include "render/util/atomic_file.h"
 #include "render/util/error.h"
@@ -323,6 +324,15 @@ void write_image(const fs::path& file, const cv::Mat& image) {
       write_file_atomic(file, png);
       return;
     }
+  }
+  if (ext == ".png" &&
+      (image.type() == CV_8UC1 || image.type() == CV_8UC3 || image.type() == CV_16UC1)) {
+    const PngPixels layout = image.type() == CV_8UC3    ? PngPixels::kBgr8
+                             : image.type() == CV_16UC1 ? PngPixels::kGrey16
+                                                        : PngPixels::kGrey8;
+    write_file_atomic(
+        file, encode_png_deflate(image.data, image.cols, image.rows, image.step[0], layout));
+    return;
   }
   std::vector<uchar> bytes;
   try {

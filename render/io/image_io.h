@@ -19,7 +19,9 @@ cv::Mat depth_to_png16(const std::vector<float>& depth_mm, int width, int height
 /// has that size and type and shares them with no other cv::Mat (else it gets new pixels).
 void zero_image(cv::Mat& image, int rows, int cols, int type);
 
-/// Writes any 8-bit or 16-bit image as PNG (or JPG by extension), atomically.
+/// Writes any 8-bit or 16-bit image as PNG (or JPG by extension), atomically. PNGs of grey 8-bit
+/// masks are runs-only deflate streams where that is small; grey 8-bit, BGR and grey 16-bit
+/// images otherwise come from codec/png_deflate.h; other PNGs and JPGs from OpenCV.
 void write_image(const std::filesystem::path& file, const cv::Mat& image);
 
 /// write_image of a mask (8-bit, one channel, PNG) that is 0 outside `box` (the caller's

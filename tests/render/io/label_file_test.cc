@@ -326,6 +326,29 @@ TEST(LabelFileErrors, AttributeSizeBeyondTheFileIsRefusedBeforeAllocation) {
   EXPECT_TRUE(contains(test::error_of([&] { read_label_exr(file); }), "found -5 bytes"));
 }
 
+// A header whose data window claims more pixels than deflate could expand the file into: refused
+// before OpenEXR allocates its line buffers or the reader its maps (1,000,000 x 12 pixels of 24
+// bytes from a file of a few KB), naming the window; a real file of the same size passes.
+TEST(LabelFileErrors, DataWindowBeyondWhatTheFileCanHoldIsRefusedBeforeAllocation) {
+  const fs::path file = test::fresh_temp_dir() / "wide.exr";
+  write_label_exr(file, sample_labels(16, 12, 28), {}, LabelFormat::kCompact);
+  std::string bytes = read_file(file);
+  for (const char* window : {"dataWindow", "displayWindow"}) {
+    const std::string key = std::string(window) + '\0' + "box2i" + '\0';
+    const size_t at = bytes.find(key);
+    ASSERT_NE(at, std::string::npos) << window;
+    const int32_t max_x = 999999;  // box2i: min.x, min.y, max.x, max.y after the size
+    std::memcpy(&bytes[at + key.size() + 4 + 8], &max_x, 4);
+  }
+  test::write_text(file, bytes);
+  const std::string error = test::error_of([&] { read_label_exr(file); });
+  EXPECT_TRUE(contains(error, file.string() + ": dataWindow: expected at most ")) << error;
+  EXPECT_TRUE(contains(error, "pixels of 24 bytes for a file of " + std::to_string(bytes.size()) +
+                                  " bytes (ZIP expands at most 1032:1), found 1000000 x 12"))
+      << error;
+  EXPECT_EQ(test::error_of([&] { label_file_format(file); }), error);
+}
+
 TEST(LabelFileErrors, TruncatedFile) {
   const fs::path file = test::fresh_temp_dir() / "cut.exr";
   write_label_exr(file, sample_labels(64, 48, 10));

@@ -65,10 +65,12 @@ uint32_t owen_scramble(uint32_t x, uint32_t seed) {
   return reverse_bits(laine_karras(reverse_bits(x), seed));
 }
 
-// Sobol's second dimension (the first is the bit-reversed index).
-uint32_t sobol_second(uint32_t index) {
+// Sobol's second dimension (the first is the bit-reversed index), bit-reversed: with the
+// direction numbers reversed (v = 1, then v ^= v << 1 for v = 2^31, then v ^= v >> 1), so that
+// reverse_bits(sobol_second_reversed(i)) is the dimension itself.
+uint32_t sobol_second_reversed(uint32_t index) {
   uint32_t x = 0;
-  for (uint32_t v = 1u << 31; index != 0; index >>= 1, v ^= v >> 1) {
+  for (uint32_t v = 1u; index != 0; index >>= 1, v ^= v << 1) {
     if (index & 1u) x ^= v;
   }
   return x;
@@ -89,8 +91,10 @@ uint32_t seed_of(uint32_t seed, uint32_t stream) {
 
 void progressive_point(uint32_t index, uint32_t seed, float& x, float& y) {
   const uint32_t shuffled = owen_scramble(index, seed_of(seed, 0));
-  const uint32_t sx = owen_scramble(reverse_bits(shuffled), seed_of(seed, 1));
-  const uint32_t sy = owen_scramble(sobol_second(shuffled), seed_of(seed, 2));
+  // owen_scramble(reverse_bits(shuffled)) and owen_scramble(sobol_second(shuffled)), with the
+  // reversals that cancel left out.
+  const uint32_t sx = reverse_bits(laine_karras(shuffled, seed_of(seed, 1)));
+  const uint32_t sy = reverse_bits(laine_karras(sobol_second_reversed(shuffled), seed_of(seed, 2)));
   // The top 24 bits: exact in float and below 1.
   x = static_cast<float>(sx >> 8) * 0x1.0p-24f;
   y = static_cast<float>(sy >> 8) * 0x1.0p-24f;

@@ -6,6 +6,7 @@
 #include <limits>
 
 #include "render/appearance/materials.h"
+#include "render/util/error.h"
 
 namespace rdpn {
 namespace {
@@ -57,6 +58,8 @@ DisplayByteTable::DisplayByteTable(uint8_t (*curve)(float)) {
     }
     if (one_each) break;
   }
+  // A display curve of 256 levels steps far less often (sRGB and 2.2 gamma: shift 16 or less).
+  RDPN_CHECK(shift_ >= 8) << "a display curve that steps more than once in 256 float patterns";
   bucket_.resize((one >> shift_) + 1);
   int k = 0;
   for (uint32_t b = 0; b < bucket_.size(); ++b) {

@@ -13,7 +13,8 @@ namespace rdpn {
 
 class DisplayByteTable {
  public:
-  /// `curve`: x in [0, 1] -> its byte, monotone non-decreasing, curve(0) = 0.
+  /// `curve`: x in [0, 1] -> its byte, monotone non-decreasing, curve(0) = 0, stepping at most
+  /// once in 256 consecutive float patterns (RDPN_CHECK).
   explicit DisplayByteTable(uint8_t (*curve)(float));
 
   /// curve(x) for x in [0, 1]; 0 below 0 and for NaN, curve(1) above 1. One look-up by the

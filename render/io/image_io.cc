@@ -72,20 +72,6 @@ std::string format_depth(double value) {
 // checksums computed along. A valid PNG (RFC 2083, RFC 1950, RFC 1951) that any decoder reads;
 // images with many runs (not masks) go to OpenCV instead.
 
-uint32_t crc32_update(uint32_t crc, const uint8_t* data, size_t n) {
-  static const std::array<uint32_t, 256> table = [] {
-    std::array<uint32_t, 256> t{};
-    for (uint32_t i = 0; i < 256; ++i) {
-      uint32_t c = i;
-      for (int k = 0; k < 8; ++k) c = (c & 1) ? 0xEDB88320u ^ (c >> 1) : c >> 1;
-      t[i] = c;
-    }
-    return t;
-  }();
-  for (size_t i = 0; i < n; ++i) crc = table[(crc ^ data[i]) & 0xff] ^ (crc >> 8);
-  return crc;
-}
-
 /// Fixed-Huffman deflate of a byte stream fed in pieces, as literals and distance-1 matches.
 class RunDeflater {
  public:
@@ -212,22 +198,6 @@ class RunDeflater {
   size_t literals_ = 0;
 };
 
-void append_be32(std::string& out, uint32_t value) {
-  for (int shift = 24; shift >= 0; shift -= 8) out.push_back(static_cast<char>(value >> shift));
-}
-
-void append_chunk(std::string& out, const char* type, const std::string& data) {
-  append_be32(out, static_cast<uint32_t>(data.size()));
-  const size_t start = out.size();
-  out.append(type, 4);
-  out.append(data);
-  const uint32_t crc =
-      crc32_update(0xFFFFFFFFu, reinterpret_cast<const uint8_t*>(out.data()) + start,
-                   out.size() - start) ^
-      0xFFFFFFFFu;
-  append_be32(out, crc);
-}
-
 /// PNG of an 8-bit single-channel image made of runs, which is 0 outside `box` (inside the
 /// image; only the pixels in it are read); false (nothing usable in `png`) when the image has
 /// more runs than pixels / 16 (then OpenCV's encoder does better).
@@ -261,9 +231,9 @@ bool encode_run_png(const cv::Mat& image, const cv::Rect& box, std::string& png)
   header.push_back(0);  // compression: deflate
   header.push_back(0);  // filter method 0
   header.push_back(0);  // no interlace
-  append_chunk(png, "IHDR", header);
-  append_chunk(png, "IDAT", stream);
-  append_chunk(png, "IEND", "");
+  append_png_chunk(png, "IHDR", header);
+  append_png_chunk(png, "IDAT", stream);
+  append_png_chunk(png, "IEND", "");
   return true;
 }
 

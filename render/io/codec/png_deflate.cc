@@ -12,18 +12,6 @@
 namespace rdpn {
 namespace {
 
-void append_be32(std::string& out, uint32_t value) {
-  for (int shift = 24; shift >= 0; shift -= 8) out.push_back(static_cast<char>(value >> shift));
-}
-
-void append_chunk(std::string& out, const char* type, const char* data, size_t size) {
-  append_be32(out, static_cast<uint32_t>(size));
-  const size_t start = out.size();
-  out.append(type, 4);
-  out.append(data, size);
-  append_be32(out, libdeflate_crc32(0, out.data() + start, out.size() - start));
-}
-
 /// One row in PNG's byte order, filter type 1 (sub) first: out[0] = 1, then each byte minus the
 /// byte `pixel_bytes` before it (0 before the row).
 void filter_row(const uint8_t* in, int width, PngPixels layout, size_t pixel_bytes, uint8_t* out) {
@@ -54,6 +42,18 @@ void filter_row(const uint8_t* in, int width, PngPixels layout, size_t pixel_byt
 
 }  // namespace
 
+void append_be32(std::string& out, uint32_t value) {
+  for (int shift = 24; shift >= 0; shift -= 8) out.push_back(static_cast<char>(value >> shift));
+}
+
+void append_png_chunk(std::string& png, const char* type, const std::string& data) {
+  append_be32(png, static_cast<uint32_t>(data.size()));
+  const size_t start = png.size();
+  png.append(type, 4);
+  png.append(data);
+  append_be32(png, libdeflate_crc32(0, png.data() + start, png.size() - start));
+}
+
 std::string encode_png_deflate(const void* pixels, int width, int height, size_t row_bytes,
                                PngPixels layout, int level) {
   RDPN_CHECK(width > 0 && height > 0) << "PNG of " << width << " x " << height;
@@ -77,9 +77,10 @@ std::string encode_png_deflate(const void* pixels, int width, int height, size_t
   header.push_back(0);                                      // compression: deflate
   header.push_back(0);                                      // filter method 0
   header.push_back(0);                                      // no interlace
-  append_chunk(png, "IHDR", header.data(), header.size());
-  append_chunk(png, "IDAT", reinterpret_cast<const char*>(stream.data()), stream.size());
-  append_chunk(png, "IEND", "", 0);
+  append_png_chunk(png, "IHDR", header);
+  append_png_chunk(png, "IDAT",
+                   std::string(reinterpret_cast<const char*>(stream.data()), stream.size()));
+  append_png_chunk(png, "IEND", "");
   return png;
 }
 

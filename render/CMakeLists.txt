@@ -48,7 +48,7 @@ rdpn_layer(render/models rdpn_render_models
 # raycast: Embree, the exact label pass, scene_gt_info, visibility rules.
 rdpn_layer(render/raycast rdpn_render_raycast
   SOURCES raycast/gt_info.cc raycast/label_renderer.cc raycast/ray_caster.cc
-          raycast/visibility_mode.cc raycast/visibility_row.cc
+          raycast/visibility_mode.cc raycast/visibility_row.cc raycast/visible_box.cc
   DEPENDS render/models
   PRIVATE_LINK embree TBB::tbb)
 # The bop19 row test vectorises only when sqrt need not set errno (its results are the same).

@@ -1,10 +1,12 @@
 #!/usr/bin/env bash
 # Head-phase throughput: samples/s of `rdpn-train fit`'s head phase (the pose head alone on exact
-# maps of random poses) with only the crop's window traced (head.render: crop, the default)
-# against the whole frame traced (head.render: frame), in one run, alternating, so that the
-# machine's load falls on both alike. Each figure is the mean of the log's rows after the first
-# LOG_SKIP (warm-up); the share of step time waiting for the loader is printed beside it.
+# maps of random poses) with each way of tracing a sample (head.render: sparse, the default, only
+# the pixels the head's maps read; crop, the window the crop reads; frame, the whole image), in
+# one run, alternating, so that the machine's load falls on all alike. Each figure is the mean of
+# the log's rows after the first LOG_SKIP (warm-up); the share of step time waiting for the
+# loader is printed beside it; the last line gives each mode's rate against the first mode's.
 #   scripts/bench_head_phase.sh [config=train/configs/lmo_driller_head.yaml] [steps=300] [rounds=2]
+#                               [modes="crop sparse"]
 # Needs the config's split (for the LM-O driller: scripts/accuracy_lmo.sh render).
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -13,6 +15,7 @@ if [[ -z "${RDPN_NO_SETUP:-}" ]]; then bash scripts/setup.sh >/dev/null; fi
 CONFIG="${1:-train/configs/lmo_driller_head.yaml}"
 STEPS="${2:-300}"
 ROUNDS="${3:-2}"
+read -r -a MODES <<<"${4:-crop sparse}"
 LOG_EVERY=10
 LOG_SKIP="${LOG_SKIP:-5}"
 OUT="$(mktemp -d)"
@@ -32,13 +35,18 @@ run() {
 echo "head phase of $CONFIG, $STEPS steps per run, $(nproc) cores, load: $(uptime | sed 's/.*load average: //')"
 declare -A total
 for round in $(seq 1 "$ROUNDS"); do
-  for mode in frame crop; do
+  for mode in "${MODES[@]}"; do
     read -r rate wait < <(run "$mode" "$round")
-    printf '  round %d  head.render=%-5s  %7.1f samples/s  (%.0f %% of step time waiting for data)\n' \
+    printf '  round %d  head.render=%-6s  %7.1f samples/s  (%.0f %% of step time waiting for data)\n' \
       "$round" "$mode" "$rate" "$(awk -v w="$wait" 'BEGIN { print 100 * w }')"
     total[$mode]=$(awk -v a="${total[$mode]:-0}" -v b="$rate" 'BEGIN { print a + b }')
   done
 done
-awk -v c="${total[crop]}" -v f="${total[frame]}" -v r="$ROUNDS" 'BEGIN {
-  printf "mean: crop %.1f samples/s, frame %.1f samples/s: crop / frame = %.2fx\n", c / r, f / r, c / f }'
+base="${MODES[0]}"
+line="mean:"
+for mode in "${MODES[@]}"; do
+  line+=$(awk -v m="$mode" -v t="${total[$mode]}" -v b="${total[$base]}" -v r="$ROUNDS" -v base="$base" \
+    'BEGIN { printf " %s %.1f samples/s (%.2fx %s);", m, t / r, t / b, base }')
+done
+echo "${line%;}"
 echo "load after: $(uptime | sed 's/.*load average: //')"

@@ -25,6 +25,8 @@ add_executable(rdpn_render_tests
   render/raycast/encodings_test.cc
   render/raycast/gt_info_test.cc
   render/raycast/lmo_conformance_test.cc
+  render/raycast/only_blocks_test.cc
+  render/raycast/visible_box_test.cc
   render/scene/physics_test.cc
   render/scene/recipe_test.cc
   render/test_meshes.cc

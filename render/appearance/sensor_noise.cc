@@ -114,44 +114,119 @@ double DepthNoiseModel::sigma_mm(double z_mm, double theta_rad) const {
   return std::max(sigma, 0.0);
 }
 
+namespace {
+
+// Cosine of the incidence angle at pixel (u, v) of a depth map (row-major, the camera's size,
+// mm), read only at (u, v) and its four neighbours inside the image; 0 where there is no depth.
+float incidence_cosine_at(const std::vector<float>& depth_mm, const Intrinsics& camera, int u,
+                          int v) {
+  const int w = camera.width, h = camera.height;
+  auto depth = [&](int pu, int pv) -> double {
+    if (pu < 0 || pv < 0 || pu >= w || pv >= h) return 0;
+    return depth_mm[static_cast<size_t>(pv) * w + pu];
+  };
+  auto point = [&](int pu, int pv) {
+    return camera.back_project(pu, pv, depth_mm[static_cast<size_t>(pv) * w + pu]);
+  };
+  const double z = depth(u, v);
+  if (z <= 0) return 0.f;
+  // One-sided difference towards the neighbour closer in depth (the same surface, unless both
+  // are across an edge).
+  auto tangent = [&](int du, int dv, Eigen::Vector3d& out) {
+    const double zf = depth(u + du, v + dv), zb = depth(u - du, v - dv);
+    const bool f = zf > 0, b = zb > 0;
+    if (!f && !b) return false;
+    if (f && (!b || std::abs(zf - z) <= std::abs(zb - z))) {
+      out = point(u + du, v + dv) - point(u, v);
+    } else {
+      out = point(u, v) - point(u - du, v - dv);
+    }
+    return true;
+  };
+  Eigen::Vector3d tu, tv;
+  float cosine = 1.f;
+  if (tangent(1, 0, tu) && tangent(0, 1, tv)) {
+    const Eigen::Vector3d n = tu.cross(tv);
+    const Eigen::Vector3d ray = camera.ray_direction_z1(u, v);
+    const double norm = n.norm() * ray.norm();
+    if (norm > 0) cosine = static_cast<float>(std::abs(n.dot(ray)) / norm);
+  }
+  return cosine;
+}
+
+// Step 1 of the model: the pixel whose clean depth (and incidence) pixel (u, v) reads.
+void lateral_source(const Intrinsics& camera, const DepthNoiseModel& model, uint64_t seed, int u,
+                    int v, int& su, int& sv) {
+  su = u;
+  sv = v;
+  if (model.lateral_sigma_px <= 0) return;
+  const size_t pixel = static_cast<size_t>(v) * camera.width + u;
+  double nu, nv;
+  two_normals(pixel_hash(seed, pixel, kLateral), nu, nv);
+  su = std::clamp(u + static_cast<int>(std::lround(nu * model.lateral_sigma_px)), 0,
+                  camera.width - 1);
+  sv = std::clamp(v + static_cast<int>(std::lround(nv * model.lateral_sigma_px)), 0,
+                  camera.height - 1);
+}
+
+// Steps 2 to 4 at pixel (u, v), whose lateral source has clean depth z and incidence cosine
+// `cosine`; `bgr` (empty: no colour) drives the dark and specular dropout. 0 = missing.
+float noisy_depth(double z, float cosine, const cv::Mat& bgr, const Intrinsics& camera,
+                  const DepthNoiseModel& model, uint64_t seed, int u, int v) {
+  if (!(z > 0)) return 0.f;
+  const size_t pixel = static_cast<size_t>(v) * camera.width + u;
+  // 2. missing depth.
+  const double grazing_span = model.grazing_end_deg - model.grazing_start_deg;
+  const double theta = std::acos(std::clamp(static_cast<double>(cosine), 0.0, 1.0));
+  const double theta_deg = theta * 180.0 / kPi;
+  double p_grazing = 0;
+  if (grazing_span > 0) {
+    p_grazing = std::clamp((theta_deg - model.grazing_start_deg) / grazing_span, 0.0, 1.0);
+  } else if (theta_deg >= model.grazing_end_deg) {
+    p_grazing = 1;
+  }
+  if (p_grazing > 0 && uniform_open(pixel_hash(seed, pixel, kGrazing)) < p_grazing) return 0.f;
+  if (!bgr.empty()) {
+    const double y = luma(bgr.at<cv::Vec3b>(v, u));
+    if (y < model.dark_threshold &&
+        uniform_open(pixel_hash(seed, pixel, kDark)) < model.dark_dropout) {
+      return 0.f;
+    }
+    if (y > model.specular_threshold &&
+        uniform_open(pixel_hash(seed, pixel, kSpecular)) < model.specular_dropout) {
+      return 0.f;
+    }
+  }
+  if (model.random_dropout > 0 &&
+      uniform_open(pixel_hash(seed, pixel, kRandom)) < model.random_dropout) {
+    return 0.f;
+  }
+  // 3. axial noise.
+  double noisy_z =
+      z + model.bias_mm(z) + model.sigma_mm(z, theta) * normal(pixel_hash(seed, pixel, kAxial));
+  // 4. quantisation.
+  if (model.disparity_step_px > 0 && model.baseline_mm > 0 && noisy_z > 0) {
+    const double fb = camera.fx * model.baseline_mm;
+    const double steps = std::round(fb / noisy_z / model.disparity_step_px);
+    noisy_z = steps > 0 ? fb / (steps * model.disparity_step_px) : 0;
+  }
+  if (model.depth_step_mm > 0) {
+    noisy_z = std::round(noisy_z / model.depth_step_mm) * model.depth_step_mm;
+  }
+  if (noisy_z < model.min_depth_mm || noisy_z > model.max_depth_mm || !(noisy_z > 0)) return 0.f;
+  return static_cast<float>(noisy_z);
+}
+
+}  // namespace
+
 std::vector<float> incidence_cosines(const std::vector<float>& depth_mm, const Intrinsics& camera) {
   const int w = camera.width, h = camera.height;
   RDPN_CHECK(depth_mm.size() == static_cast<size_t>(w) * h) << "depth map size";
   std::vector<float> cosines(depth_mm.size(), 0.f);
-  auto point = [&](int u, int v) {
-    return camera.back_project(u, v, depth_mm[static_cast<size_t>(v) * w + u]);
-  };
-  auto depth = [&](int u, int v) -> double {
-    if (u < 0 || v < 0 || u >= w || v >= h) return 0;
-    return depth_mm[static_cast<size_t>(v) * w + u];
-  };
   tbb::parallel_for(tbb::blocked_range<int>(0, h, 8), [&](const tbb::blocked_range<int>& rows) {
     for (int v = rows.begin(); v != rows.end(); ++v) {
       for (int u = 0; u < w; ++u) {
-        const double z = depth(u, v);
-        if (z <= 0) continue;
-        // One-sided difference towards the neighbour closer in depth (the same surface, unless
-        // both are across an edge).
-        auto tangent = [&](int du, int dv, Eigen::Vector3d& out) {
-          const double zf = depth(u + du, v + dv), zb = depth(u - du, v - dv);
-          const bool f = zf > 0, b = zb > 0;
-          if (!f && !b) return false;
-          if (f && (!b || std::abs(zf - z) <= std::abs(zb - z))) {
-            out = point(u + du, v + dv) - point(u, v);
-          } else {
-            out = point(u, v) - point(u - du, v - dv);
-          }
-          return true;
-        };
-        Eigen::Vector3d tu, tv;
-        float cosine = 1.f;
-        if (tangent(1, 0, tu) && tangent(0, 1, tv)) {
-          const Eigen::Vector3d n = tu.cross(tv);
-          const Eigen::Vector3d ray = camera.ray_direction_z1(u, v);
-          const double norm = n.norm() * ray.norm();
-          if (norm > 0) cosine = static_cast<float>(std::abs(n.dot(ray)) / norm);
-        }
-        cosines[static_cast<size_t>(v) * w + u] = cosine;
+        cosines[static_cast<size_t>(v) * w + u] = incidence_cosine_at(depth_mm, camera, u, v);
       }
     }
   });
@@ -163,75 +238,50 @@ std::vector<float> apply_depth_noise(const std::vector<float>& clean_depth_mm, c
                                      uint64_t seed) {
   const int w = camera.width, h = camera.height;
   RDPN_CHECK(clean_depth_mm.size() == static_cast<size_t>(w) * h) << "depth map size";
-  const bool use_color = !bgr.empty();
-  if (use_color) {
+  if (!bgr.empty()) {
     RDPN_CHECK(bgr.type() == CV_8UC3 && bgr.cols == w && bgr.rows == h) << "colour image";
   }
   const std::vector<float> cosines = incidence_cosines(clean_depth_mm, camera);
   std::vector<float> noisy(clean_depth_mm.size(), 0.f);
-  const double grazing_span = model.grazing_end_deg - model.grazing_start_deg;
   tbb::parallel_for(tbb::blocked_range<int>(0, h, 8), [&](const tbb::blocked_range<int>& rows) {
     for (int v = rows.begin(); v != rows.end(); ++v) {
       for (int u = 0; u < w; ++u) {
-        const size_t pixel = static_cast<size_t>(v) * w + u;
-        // 1. lateral: read the clean depth (and incidence) of a displaced neighbour.
-        size_t source = pixel;
-        if (model.lateral_sigma_px > 0) {
-          double nu, nv;
-          two_normals(pixel_hash(seed, pixel, kLateral), nu, nv);
-          const int su =
-              std::clamp(u + static_cast<int>(std::lround(nu * model.lateral_sigma_px)), 0, w - 1);
-          const int sv =
-              std::clamp(v + static_cast<int>(std::lround(nv * model.lateral_sigma_px)), 0, h - 1);
-          source = static_cast<size_t>(sv) * w + su;
-        }
-        const double z = clean_depth_mm[source];
-        if (!(z > 0)) continue;
-        // 2. missing depth.
-        const double theta = std::acos(std::clamp(static_cast<double>(cosines[source]), 0.0, 1.0));
-        const double theta_deg = theta * 180.0 / kPi;
-        double p_grazing = 0;
-        if (grazing_span > 0) {
-          p_grazing = std::clamp((theta_deg - model.grazing_start_deg) / grazing_span, 0.0, 1.0);
-        } else if (theta_deg >= model.grazing_end_deg) {
-          p_grazing = 1;
-        }
-        if (p_grazing > 0 && uniform_open(pixel_hash(seed, pixel, kGrazing)) < p_grazing) continue;
-        if (use_color) {
-          const double y = luma(bgr.at<cv::Vec3b>(v, u));
-          if (y < model.dark_threshold &&
-              uniform_open(pixel_hash(seed, pixel, kDark)) < model.dark_dropout) {
-            continue;
-          }
-          if (y > model.specular_threshold &&
-              uniform_open(pixel_hash(seed, pixel, kSpecular)) < model.specular_dropout) {
-            continue;
-          }
-        }
-        if (model.random_dropout > 0 &&
-            uniform_open(pixel_hash(seed, pixel, kRandom)) < model.random_dropout) {
-          continue;
-        }
-        // 3. axial noise.
-        double noisy_z = z + model.bias_mm(z) +
-                         model.sigma_mm(z, theta) * normal(pixel_hash(seed, pixel, kAxial));
-        // 4. quantisation.
-        if (model.disparity_step_px > 0 && model.baseline_mm > 0 && noisy_z > 0) {
-          const double fb = camera.fx * model.baseline_mm;
-          const double steps = std::round(fb / noisy_z / model.disparity_step_px);
-          noisy_z = steps > 0 ? fb / (steps * model.disparity_step_px) : 0;
-        }
-        if (model.depth_step_mm > 0) {
-          noisy_z = std::round(noisy_z / model.depth_step_mm) * model.depth_step_mm;
-        }
-        if (noisy_z < model.min_depth_mm || noisy_z > model.max_depth_mm || !(noisy_z > 0)) {
-          continue;
-        }
-        noisy[pixel] = static_cast<float>(noisy_z);
+        int su, sv;
+        lateral_source(camera, model, seed, u, v, su, sv);
+        const size_t source = static_cast<size_t>(sv) * w + su;
+        noisy[static_cast<size_t>(v) * w + u] =
+            noisy_depth(clean_depth_mm[source], cosines[source], bgr, camera, model, seed, u, v);
       }
     }
   });
   return noisy;
+}
+
+void depth_noise_reads(const Intrinsics& camera, const DepthNoiseModel& model, uint64_t seed, int u,
+                       int v, std::vector<int>& pixels) {
+  int su, sv;
+  lateral_source(camera, model, seed, u, v, su, sv);
+  pixels.push_back(sv * camera.width + su);
+  constexpr int kNeighbours[4][2] = {{1, 0}, {-1, 0}, {0, 1}, {0, -1}};
+  for (const auto& d : kNeighbours) {
+    const int nu = su + d[0], nv = sv + d[1];
+    if (nu >= 0 && nv >= 0 && nu < camera.width && nv < camera.height) {
+      pixels.push_back(nv * camera.width + nu);
+    }
+  }
+}
+
+float depth_noise_at(const std::vector<float>& clean_depth_mm, const Intrinsics& camera,
+                     const DepthNoiseModel& model, uint64_t seed, int u, int v) {
+  RDPN_CHECK(clean_depth_mm.size() == static_cast<size_t>(camera.width) * camera.height)
+      << "depth map size";
+  RDPN_CHECK(u >= 0 && v >= 0 && u < camera.width && v < camera.height)
+      << "pixel " << u << ", " << v;
+  int su, sv;
+  lateral_source(camera, model, seed, u, v, su, sv);
+  const double z = clean_depth_mm[static_cast<size_t>(sv) * camera.width + su];
+  return noisy_depth(z, incidence_cosine_at(clean_depth_mm, camera, su, sv), cv::Mat(), camera,
+                     model, seed, u, v);
 }
 
 cv::Mat apply_color_noise(const cv::Mat& bgr, double noise_sigma, double shot_noise,

@@ -68,6 +68,18 @@ std::vector<float> apply_depth_noise(const std::vector<float>& clean_depth_mm, c
                                      const Intrinsics& camera, const DepthNoiseModel& model,
                                      uint64_t seed);
 
+/// The pixels (row-major indices of `camera`'s image) whose clean depth apply_depth_noise reads
+/// for pixel (u, v) without colour: its lateral source and that source's four neighbours inside
+/// the image (its incidence cosine's). Appended to `pixels`.
+void depth_noise_reads(const Intrinsics& camera, const DepthNoiseModel& model, uint64_t seed, int u,
+                       int v, std::vector<int>& pixels);
+
+/// apply_depth_noise(clean_depth_mm, cv::Mat(), camera, model, seed) at pixel (u, v) alone,
+/// bit for bit, reading `clean_depth_mm` (row-major, the camera's size) only at the pixels
+/// depth_noise_reads names: a few pixels of a sparse map cost a few pixels' work.
+float depth_noise_at(const std::vector<float>& clean_depth_mm, const Intrinsics& camera,
+                     const DepthNoiseModel& model, uint64_t seed, int u, int v);
+
 /// Cosine of the incidence angle per pixel (0 where there is no depth), from surface normals
 /// estimated from the clean depth map (one-sided differences towards the closer neighbour).
 std::vector<float> incidence_cosines(const std::vector<float>& depth_mm, const Intrinsics& camera);

@@ -427,6 +427,15 @@ void LabelRenderer::render_into(const Intrinsics& camera, const std::vector<GtIn
   // Primary rays only where something can be hit; the rest is background.
   const PixelRect image{0, 0, camera.width, camera.height};
   mark_blocks(camera, boxes, instances, !extras.empty(), scratch->blocks);
+  if (options.only_blocks) {
+    RDPN_CHECK(!options.amodal) << "only_blocks with amodal silhouettes";
+    RDPN_CHECK(options.only_blocks->size() == scratch->blocks.size())
+        << "only_blocks holds " << options.only_blocks->size() << " blocks, the image "
+        << scratch->blocks.size();
+    for (size_t i = 0; i < scratch->blocks.size(); ++i) {
+      scratch->blocks[i] = scratch->blocks[i] && (*options.only_blocks)[i];
+    }
+  }
   const size_t pixels = static_cast<size_t>(camera.width) * camera.height;
   if (frame.hits.size() != pixels) {
     frame.extent.clear();  // the hits were of another image: clear everything

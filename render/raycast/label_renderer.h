@@ -41,6 +41,11 @@ using ExtraInstance = MeshInstance;
 struct LabelPassOptions {
   bool amodal = true;  // also compute amodal silhouettes
   TraceMode trace_mode = TraceMode::kPacket16;
+  // When set, only these 4 x 4 pixel blocks of the image are traced and labelled (the layout of
+  // FrameScene::trace_blocks over the whole image: trace_blocks_per_row(image) blocks per band);
+  // every other pixel is background. A traced pixel gets exactly the labels of the whole pass
+  // (the same packets). Not with amodal silhouettes. For callers that read a few pixels only.
+  const std::vector<uint8_t>* only_blocks = nullptr;
 };
 
 class LabelRenderer {

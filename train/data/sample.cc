@@ -50,14 +50,35 @@ torch::Tensor matrix_tensor(const Eigen::Matrix3d& m) {
 namespace {
 
 // The network inputs of a crop (rgb, xyz maps, UV, k_org, box); with `augment_rng`, background
-// replacement (where `instance` is 0) and colour and depth augmentation.
-// The maps may be a window of the image, at `origin` (Frame); `k` is the whole image's camera.
+// replacement (where `instance` is 0) and colour and depth augmentation; with
+// options.head_inputs_only, only the pose head's (SampleOptions). The maps may be a window of the
+// image, at `origin` (Frame); `k` is the whole image's camera.
 void fill_inputs(Sample& sample, const cv::Mat& bgr_full, const cv::Mat& depth_mm,
                  const cv::Point& origin, const Intrinsics& k, const cv::Mat* instance,
                  const CropBox& box, const SampleOptions& options, Rng* augment_rng) {
   const int n = options.input_size, m = n / 4, f = n / 8;
   const Eigen::Matrix3d a_n = crop_affine(box, n), a_m = crop_affine(box, m),
                         a_f = crop_affine(box, f);
+  // Camera xyz maps at a size: nearest-neighbour depth, back-projected with K_crop of that
+  // resolution (or with K_org for the ablation).
+  const auto xyz_at = [&](const Eigen::Matrix3d& affine, int size) {
+    cv::Mat depth = warp_nearest(depth_mm, affine, size, origin);
+    if (augment_rng) augment_depth(depth, options.augment, *augment_rng);
+    const Intrinsics k_used = options.k_crop ? crop_intrinsics(k, affine, size) : k;
+    const double zoom = options.xyz_zoom ? n / box.side : 1.0;
+    return xyz_tensor(depth, k_used, options.xyz_scale_mm * zoom);
+  };
+  sample.uv = to_chw(uv_map(a_m, m, k.width, k.height));
+  sample.k_org = matrix_tensor(k.K());
+  sample.box = torch::tensor({box.centre.x(), box.centre.y(), box.side}, torch::kFloat32);
+  if (options.head_inputs_only) {
+    RDPN_CHECK(augment_rng == nullptr) << "head_inputs_only with augmentation";
+    sample.rgb = torch::zeros({3, n, n});
+    sample.xyz = torch::zeros({3, n, n});
+    sample.xyz_fuse = torch::zeros({3, f, f});
+    sample.xyz_out = xyz_at(a_m, m);
+    return;
+  }
   // RGB: warp, optional background replacement and colour jitter, BGR -> RGB / 255.
   cv::Mat bgr = warp_bilinear(bgr_full, a_n, n, origin);
   if (augment_rng) {
@@ -72,21 +93,9 @@ void fill_inputs(Sample& sample, const cv::Mat& bgr_full, const cv::Mat& depth_m
   rgb.convertTo(rgb, CV_32FC3, 1.0 / 255.0);
   sample.rgb = to_chw(rgb);
 
-  // Camera xyz maps at n, n/8 and m: nearest-neighbour depth, back-projected with K_crop of that
-  // resolution (or with K_org for the ablation).
-  const auto xyz_at = [&](const Eigen::Matrix3d& affine, int size) {
-    cv::Mat depth = warp_nearest(depth_mm, affine, size, origin);
-    if (augment_rng) augment_depth(depth, options.augment, *augment_rng);
-    const Intrinsics k_used = options.k_crop ? crop_intrinsics(k, affine, size) : k;
-    const double zoom = options.xyz_zoom ? n / box.side : 1.0;
-    return xyz_tensor(depth, k_used, options.xyz_scale_mm * zoom);
-  };
   sample.xyz = xyz_at(a_n, n);
   sample.xyz_fuse = xyz_at(a_f, f);
   sample.xyz_out = xyz_at(a_m, m);
-  sample.uv = to_chw(uv_map(a_m, m, k.width, k.height));
-  sample.k_org = matrix_tensor(k.K());
-  sample.box = torch::tensor({box.centre.x(), box.centre.y(), box.side}, torch::kFloat32);
 }
 
 }  // namespace

@@ -53,6 +53,9 @@ struct SampleOptions {
   bool xyz_zoom = false;
   ZoomInOptions zoom;
   AugmentOptions augment;
+  // true: only what the pose head reads is made (xyz_out, uv, the targets); rgb, xyz and
+  // xyz_fuse are zero tensors of their shapes. Not with augmentation.
+  bool head_inputs_only = false;
 };
 
 struct Sample {

@@ -199,7 +199,7 @@ void read_head(Section s, HeadPhaseConfig& h) {
   s.get_choice("poses", "random", "dataset", h.random_rotations);
   s.get("occluders", h.occluders);
   s.get_choice("depth_noise", h.depth_noise, {"structured_light", "time_of_flight", "none"});
-  s.get_choice("render", h.render, {"crop", "frame"});
+  s.get_choice("render", h.render, {"sparse", "crop", "frame"});
   s.get("freeze", h.freeze);
   s.get("exact_weight", h.exact_weight, 0, 1e6);
   s.get("corrupt", h.maps.enabled);

@@ -61,9 +61,10 @@ struct HeadPhaseConfig {
   bool random_rotations = true;  // poses: random (Dataset::random_pose_sample) or dataset
   bool occluders = true;         // random poses among the frame's other instances (or alone)
   std::string depth_noise = "structured_light";  // random poses' depth: a sensor model or none
-  // What random poses trace: "crop" (only the window the sample's crop reads: the same maps as
-  // "frame", the whole image, at a fraction of the cost).
-  std::string render = "crop";
+  // What random poses trace (HeadRender): "sparse" (the pixels the pose head's maps read),
+  // "crop" (the window the sample's crop reads) or "frame" (the whole image); the same head
+  // inputs bit for bit, at a fraction of the cost.
+  std::string render = "sparse";
   bool freeze = false;  // the end-to-end steps leave the head as this phase left it
   // Weight of a second pose loss in every end-to-end step: the head on the batch's own exact maps,
   // corrupted as in this phase (`maps`), beside the head on the decoder's maps; 0: none. Keeps

@@ -9,6 +9,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "render/io/label_file.h"
+#include "render/raycast/visible_box.h"
 #include "render/util/error.h"
 #include "train/data/rgbd_io.h"
 
@@ -30,18 +31,27 @@ constexpr int kNoiseMargin = 16;
 // `visible` and a margin of 16 pixels (where the head reads depth: its input is multiplied by the
 // mask, which the head phase's corruption dilates by at most a few pixels), exact outside it; the
 // noise of that region costs a fraction of the whole image's.
+// The region of a map of `width` x `height` pixels that gets depth noise for the visible box
+// `visible` (both in the map's pixels): the box and its margin, clipped to the map.
+cv::Rect noise_roi(const cv::Rect& visible, int width, int height) {
+  return cv::Rect(visible.x - kNoiseMargin, visible.y - kNoiseMargin,
+                  visible.width + 2 * kNoiseMargin, visible.height + 2 * kNoiseMargin) &
+         cv::Rect(0, 0, width, height);
+}
+
+// The camera of `roi` of camera `k`'s image (the depth noise's pixels and hashes are the region's).
+Intrinsics roi_camera(const Intrinsics& k, const cv::Rect& roi) {
+  return window_camera(k, {roi.x, roi.y, roi.x + roi.width, roi.y + roi.height});
+}
+
 cv::Mat depth_with_noise_around(const LabelImage& labels, const Intrinsics& k,
                                 const cv::Rect& visible, const DepthNoiseModel& model,
                                 uint64_t seed) {
   cv::Mat depth =
       cv::Mat(labels.height, labels.width, CV_32F, const_cast<float*>(labels.depth_mm.data()))
           .clone();
-  const cv::Rect roi =
-      cv::Rect(visible.x - kNoiseMargin, visible.y - kNoiseMargin, visible.width + 2 * kNoiseMargin,
-               visible.height + 2 * kNoiseMargin) &
-      cv::Rect(0, 0, labels.width, labels.height);
-  // The same camera, its image cut to the region.
-  const Intrinsics sub = window_camera(k, {roi.x, roi.y, roi.x + roi.width, roi.y + roi.height});
+  const cv::Rect roi = noise_roi(visible, labels.width, labels.height);
+  const Intrinsics sub = roi_camera(k, roi);
   const cv::Mat region = depth(roi).clone();
   const std::vector<float> clean(region.begin<float>(), region.end<float>());
   const std::vector<float> noisy = apply_depth_noise(clean, cv::Mat(), sub, model, seed);
@@ -76,23 +86,6 @@ PixelRect crop_rect(const CropBox& box) {
 PixelRect noise_rect(const cv::Rect& r) {
   return {r.x - kNoiseMargin, r.y - kNoiseMargin, r.x + r.width + kNoiseMargin,
           r.y + r.height + kNoiseMargin};
-}
-
-// The bounding rectangle (image coordinates) of the pixels of instance `id` in `labels`, the
-// maps of the window `rect` of the image; empty if none.
-cv::Rect visible_box(const LabelImage& labels, uint32_t id, const PixelRect& rect) {
-  int u0 = INT_MAX, v0 = INT_MAX, u1 = -1, v1 = -1;
-  for (int v = 0; v < labels.height; ++v) {
-    for (int u = 0; u < labels.width; ++u) {
-      if (labels.instance[static_cast<size_t>(v) * labels.width + u] != id) continue;
-      u0 = std::min(u0, u);
-      u1 = std::max(u1, u);
-      v0 = std::min(v0, v);
-      v1 = std::max(v1, v);
-    }
-  }
-  if (u1 < 0) return {};
-  return {rect.u0 + u0, rect.v0 + v0, u1 - u0 + 1, v1 - v0 + 1};  // as cv::boundingRect
 }
 
 }  // namespace
@@ -296,10 +289,55 @@ std::vector<GtInstance> Dataset::random_pose_instances(const std::vector<GtInsta
 }
 
 LabelImage Dataset::render_window(const Intrinsics& k, const std::vector<GtInstance>& instances,
-                                  const PixelRect& rect) const {
+                                  const PixelRect& rect, const std::vector<uint8_t>* blocks) const {
   LabelPassOptions pass;
   pass.amodal = false;
+  pass.only_blocks = blocks;
   return renderer_->render(window_camera(k, rect), instances, pass).labels;
+}
+
+void Dataset::render_sparse(const PixelRect& window, const cv::Rect& visible, const CropBox& box,
+                            int m, uint64_t noise_seed, Frame* frame) const {
+  const int w = window.width(), h = window.height();
+  RDPN_CHECK(static_cast<int64_t>(w) * h < (int64_t{1} << 24)) << "window " << w << " x " << h;
+  // The window pixels that the m x m warps read: the warp of the window's pixel numbers (1 + the
+  // row-major index, exact in float; 0 where the crop reads outside the image).
+  cv::Mat numbers(h, w, CV_32F);
+  for (int i = 0; i < w * h; ++i) numbers.at<float>(i) = static_cast<float>(i + 1);
+  const cv::Mat read = warp_nearest(numbers, crop_affine(box, m), m, frame->origin);
+  // They and what the depth noise reads for those inside the noise region.
+  const cv::Rect roi = noise_roi(visible - frame->origin, w, h);
+  const Intrinsics window_k = window_camera(frame->k, window);
+  const Intrinsics sub = roi_camera(window_k, roi);
+  const DepthNoiseModel& model = random_poses_.depth_noise;
+  const int per_row = trace_blocks_per_row({0, 0, w, h});
+  std::vector<uint8_t> blocks(static_cast<size_t>(per_row) * trace_blocks_per_column({0, 0, w, h}));
+  std::vector<cv::Point> noisy;  // window pixels of the noise region that are read
+  std::vector<int> reads;        // pixels of the noise region whose clean depth the noise reads
+  const auto mark = [&](int u, int v) { blocks[static_cast<size_t>(v / 4) * per_row + u / 4] = 1; };
+  for (int i = 0; i < m * m; ++i) {
+    const int number = static_cast<int>(read.at<float>(i));
+    if (number == 0) continue;
+    const cv::Point p((number - 1) % w, (number - 1) / w);
+    mark(p.x, p.y);
+    if (!roi.contains(p)) continue;
+    noisy.push_back(p);
+    depth_noise_reads(sub, model, noise_seed, p.x - roi.x, p.y - roi.y, reads);
+  }
+  for (const int r : reads) mark(roi.x + r % roi.width, roi.y + r / roi.width);
+  LabelImage labels = render_window(frame->k, frame->gt, window, &blocks);
+  set_frame_labels(labels, frame);
+  // Exact depth, with the noise at the read pixels of the region.
+  std::vector<float> clean(static_cast<size_t>(roi.area()), 0.f);
+  for (const int r : reads) {
+    const int u = roi.x + r % roi.width, v = roi.y + r / roi.width;
+    clean[static_cast<size_t>(r)] = labels.depth_mm[static_cast<size_t>(v) * w + u];
+  }
+  frame->depth_mm = cv::Mat(h, w, CV_32F, labels.depth_mm.data()).clone();
+  for (const cv::Point& p : noisy) {
+    frame->depth_mm.at<float>(p) =
+        depth_noise_at(clean, sub, model, noise_seed, p.x - roi.x, p.y - roi.y);
+  }
 }
 
 Sample Dataset::random_pose_sample(size_t index, const SampleOptions& options, Rng& rng) const {
@@ -311,6 +349,7 @@ Sample Dataset::random_pose_sample(size_t index, const SampleOptions& options, R
   const PixelRect image{0, 0, frame.k.width, frame.k.height};
   const std::vector<GtInstance>& originals = s.gt.at(ref.im_id);
   constexpr int target = 0;  // random_pose_instances puts the moved instance first
+  const HeadRender render = random_poses_.render;
   // A rotation that leaves some of the object in view (the original translation nearly always
   // does; a few tries cover the rest).
   for (int attempt = 0;; ++attempt) {
@@ -318,15 +357,14 @@ Sample Dataset::random_pose_sample(size_t index, const SampleOptions& options, R
     instance.cam_from_obj.R = rng.rotation();
     instance.cam_from_obj.t_mm *= rng.uniform(0.8, 1.25);
     frame.gt = random_pose_instances(originals, ref.gt_index, instance, frame.k);
-    // The visible box: the whole image, or the window where the object can be.
+    // The visible box, found in the whole image or in the window where the object can be.
     const PixelRect first =
-        random_poses_.crop_window
-            ? packet_aligned(projected_box(frame.k, renderer_->mesh_box_of(ref.obj_id),
+        render == HeadRender::kFrame
+            ? image
+            : packet_aligned(projected_box(frame.k, renderer_->mesh_box_of(ref.obj_id),
                                            instance.cam_from_obj, image),
-                             image)
-            : image;
-    LabelImage labels = first.empty() ? LabelImage() : render_window(frame.k, frame.gt, first);
-    const cv::Rect r = visible_box(labels, target + 1, first);
+                             image);
+    const cv::Rect r = visible_box(renderer_->frame_scene(frame.gt), frame.k, first, target);
     if (r.empty() && attempt < 8) continue;
     if (r.empty())
       throw_input_error(s.paths.scene_gt().string(), "instance " + std::to_string(ref.gt_index),
@@ -334,20 +372,26 @@ Sample Dataset::random_pose_sample(size_t index, const SampleOptions& options, R
     const uint64_t noise_seed = rng.next();
     const double bbox[4] = {double(r.x), double(r.y), double(r.width - 1), double(r.height - 1)};
     const CropBox box = crop_box_from_bbox(bbox, frame.k.width, frame.k.height, options.zoom, &rng);
-    // The maps: the window that the crop and the depth noise read (or the whole image again).
-    PixelRect window = first;
-    if (random_poses_.crop_window) {
-      window = packet_aligned(unite(crop_rect(box), noise_rect(r)), image);
-      labels = render_window(frame.k, frame.gt, window);
-    }
+    // The maps: the window that the crop and the depth noise read (or the whole image).
+    const PixelRect window = render == HeadRender::kFrame
+                                 ? image
+                                 : packet_aligned(unite(crop_rect(box), noise_rect(r)), image);
     frame.origin = cv::Point(window.u0, window.v0);
-    set_frame_labels(labels, &frame);
-    const cv::Rect r_window = r - frame.origin;
-    frame.depth_mm = depth_with_noise_around(labels, window_camera(frame.k, window), r_window,
-                                             random_poses_.depth_noise, noise_seed);
+    SampleOptions sample_options = options;
+    if (render == HeadRender::kSparse) {
+      RDPN_CHECK(!options.augment.enabled) << "sparse random-pose samples with augmentation";
+      sample_options.head_inputs_only = true;
+      render_sparse(window, r, box, options.input_size / 4, noise_seed, &frame);
+    } else {
+      const LabelImage labels = render_window(frame.k, frame.gt, window);
+      set_frame_labels(labels, &frame);
+      frame.depth_mm =
+          depth_with_noise_around(labels, window_camera(frame.k, window), r - frame.origin,
+                                  random_poses_.depth_noise, noise_seed);
+    }
     frame.bgr = cv::Mat::zeros(window.height(), window.width(), CV_8UC3);
     const int row = table_.row(ref.obj_id);
-    return make_sample_in_box(frame, target, box, table_.entries[row], row, options, &rng);
+    return make_sample_in_box(frame, target, box, table_.entries[row], row, sample_options, &rng);
   }
 }
 

@@ -22,16 +22,26 @@
 
 namespace rdpn::train {
 
+/// What Dataset::random_pose_sample traces after the target's projected box.
+enum class HeadRender {
+  kFrame,   // the whole image (the reference)
+  kCrop,    // the window that the crop and the depth noise read: the samples of kFrame bit for bit
+            // (the window is aligned to the tracer's 4 x 4 packets)
+  kSparse,  // only the 4 x 4 blocks holding the pixels that the pose head's m x m maps read and
+            // the pixels their depth noise reads: mask, region, residual, coord, xyz_out, uv and
+            // the pose targets of kCrop bit for bit; rgb, xyz and xyz_fuse left zero (the pose
+            // head reads none of them). Without augmentation (the head phase has none).
+};
+
 /// How Dataset::random_pose_sample renders its frames.
 struct RandomPoseOptions {
   bool occluders = true;  // the frame's other instances stay, at their poses (false: alone)
   // The depth the head reads: a sensor model applied to the exact depth (holes at grazing angles
   // and edges, axial noise, quantisation), as the split's own depth images have; or none (exact).
   DepthNoiseModel depth_noise = DepthNoiseModel::structured_light();
-  // true: trace only the window of the image that the sample's crop and the depth noise read
-  // (twice: the target's projected box for its visible box, then the crop); false: the whole
-  // image. The samples are bit-identical (the window is aligned to the tracer's 4 x 4 packets).
-  bool crop_window = true;
+  // Which pixels a sample traces (after the target's projected box, whose visible box decides
+  // the crop): every render gives the same pose head inputs bit for bit.
+  HeadRender render = HeadRender::kSparse;
 };
 
 struct InstanceRef {
@@ -89,9 +99,16 @@ class Dataset {
   std::vector<GtInstance> random_pose_instances(const std::vector<GtInstance>& originals,
                                                 int target, const GtInstance& moved,
                                                 const Intrinsics& k) const;
-  /// The exact labels of `instances` in the window `rect` of camera `k`'s image.
+  /// The exact labels of `instances` in the window `rect` of camera `k`'s image; with `blocks`
+  /// (LabelPassOptions::only_blocks of the window) only there.
   LabelImage render_window(const Intrinsics& k, const std::vector<GtInstance>& instances,
-                           const PixelRect& rect) const;
+                           const PixelRect& rect,
+                           const std::vector<uint8_t>* blocks = nullptr) const;
+  /// frame->instance, obj_xyz and depth_mm over frame->origin's window `window`, exact (depth:
+  /// with the depth noise inside `visible`'s noise region) at the pixels that the m x m warps of
+  /// `box` read (HeadRender::kSparse); other pixels may be background.
+  void render_sparse(const PixelRect& window, const cv::Rect& visible, const CropBox& box, int m,
+                     uint64_t noise_seed, Frame* frame) const;
 
   DataConfig data_;
   RandomPoseOptions random_poses_;

@@ -206,7 +206,9 @@ std::vector<torch::Tensor> phase_parameters(RdpnNet& net, const Phase& phase, bo
 RandomPoseOptions random_pose_options(const HeadPhaseConfig& head) {
   RandomPoseOptions o;
   o.occluders = head.occluders;
-  o.crop_window = head.render == "crop";
+  o.render = head.render == "frame"  ? HeadRender::kFrame
+             : head.render == "crop" ? HeadRender::kCrop
+                                     : HeadRender::kSparse;
   o.depth_noise = head.depth_noise == "time_of_flight" ? DepthNoiseModel::time_of_flight()
                   : head.depth_noise == "none"         ? DepthNoiseModel::none()
                                                        : DepthNoiseModel::structured_light();

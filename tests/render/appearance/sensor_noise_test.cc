@@ -5,6 +5,7 @@
 #include <tbb/global_control.h>
 
 #include <cmath>
+#include <cstring>
 #include <set>
 
 #include "render/appearance/sensor_noise.h"
@@ -305,6 +306,47 @@ TEST(SensorNoise, ColourNoiseBlurAndJpeg) {
   effects.jpeg_quality = 80;
   const cv::Mat all = apply_color_effects(grey, effects, 1);
   EXPECT_EQ(cv::norm(all, apply_color_effects(grey, effects, 1), cv::NORM_INF), 0.0);
+}
+
+// depth_noise_at gives apply_depth_noise's value at any pixel, bit for bit, reading only the
+// pixels depth_noise_reads names: checked on a tilted plane with a grazing part, a step, a hole
+// and the image border, with every other pixel of the map it reads set to garbage.
+TEST(SensorNoise, DepthNoiseAtOnePixelIsTheWholeMapsValueReadingOnlyItsNamedPixels) {
+  Intrinsics camera;
+  camera.fx = camera.fy = 80;
+  camera.cx = 47.5;
+  camera.cy = 31.5;
+  camera.width = 96;
+  camera.height = 64;
+  std::vector<float> clean = plane_depth(camera, Eigen::Vector3d(0.0, 0.96, 0.28).normalized(),
+                                         150);  // grazing: about 74 degrees
+  for (int v = 0; v < camera.height; ++v) {
+    for (int u = 0; u < camera.width; ++u) {
+      float& z = clean[static_cast<size_t>(v) * camera.width + u];
+      if (u > 60) z = 700 + 3 * u;                        // a step to a second surface
+      if (u >= 20 && u < 26 && v >= 10 && v < 18) z = 0;  // a hole
+    }
+  }
+  for (const DepthNoiseModel& model :
+       {DepthNoiseModel::structured_light(), DepthNoiseModel::time_of_flight()}) {
+    const std::vector<float> whole = apply_depth_noise(clean, cv::Mat(), camera, model, 77);
+    int differs = 0, dropped = 0;
+    for (int v = 0; v < camera.height; ++v) {
+      for (int u = 0; u < camera.width; ++u) {
+        std::vector<int> reads;
+        depth_noise_reads(camera, model, 77, u, v, reads);
+        ASSERT_LE(reads.size(), 5u);
+        std::vector<float> sparse(clean.size(), -12345.f);  // never read
+        for (const int p : reads) sparse[static_cast<size_t>(p)] = clean[static_cast<size_t>(p)];
+        const float value = depth_noise_at(sparse, camera, model, 77, u, v);
+        const float expected = whole[static_cast<size_t>(v) * camera.width + u];
+        if (std::memcmp(&value, &expected, sizeof value) != 0) ++differs;
+        if (expected == 0 && clean[static_cast<size_t>(v) * camera.width + u] > 0) ++dropped;
+      }
+    }
+    EXPECT_EQ(differs, 0);
+    EXPECT_GT(dropped, 0) << "the test scene has no grazing dropout";
+  }
 }
 
 }  // namespace

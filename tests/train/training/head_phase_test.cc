@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <vector>
 
+#include "render/util/error.h"
 #include "tests/train/test_data.h"
 #include "train/data/pose_encoding.h"
 #include "train/metrics/pose_error.h"
@@ -152,7 +153,8 @@ TEST(HeadPhase, CropWindowSamplesAreBitIdenticalToWholeFrameSamples) {
   c.augment = AugmentOptions{};
   c.zoom = ZoomInOptions{};
   RandomPoseOptions window, whole;
-  whole.crop_window = false;
+  window.render = HeadRender::kCrop;
+  whole.render = HeadRender::kFrame;
   const int count = 15;  // every instance of the tiny split once
   const Batch a = random_pose_batch(c, window, count);
   const Batch b = random_pose_batch(c, whole, count);
@@ -176,6 +178,49 @@ TEST(HeadPhase, CropWindowSamplesAreBitIdenticalToWholeFrameSamples) {
   const auto visible = a.targets.mask.squeeze(1) > 0.5;
   EXPECT_GT(visible.sum().item<int64_t>(), 15 * 20);
   EXPECT_GT((a.input.xyz_out.select(1, 2).masked_select(visible) > 0).sum().item<int64_t>(), 0);
+}
+
+// The head phase's default traces only the 4 x 4 blocks holding what the pose head's maps read
+// (and what their depth noise reads): the head's inputs and targets are the crop window's bit for
+// bit, occluders and the sensor model included; the backbone's inputs are left zero.
+TEST(HeadPhase, SparseSamplesGiveTheHeadTheCropWindowsInputsBitForBit) {
+  TrainConfig c = test::tiny_config(test::fresh_dir());
+  c.data.max_instances = 0;
+  c.augment.enabled = false;  // as the head phase samples
+  c.zoom = ZoomInOptions{};
+  RandomPoseOptions window, sparse;
+  window.render = HeadRender::kCrop;
+  ASSERT_EQ(sparse.render, HeadRender::kSparse) << "the default";
+  const int count = 15;  // every instance of the tiny split once
+  const Batch a = random_pose_batch(c, window, count);
+  const Batch b = random_pose_batch(c, sparse, count);
+  const std::vector<std::pair<const char*, std::pair<torch::Tensor, torch::Tensor>>> tensors = {
+      {"xyz_out", {a.input.xyz_out, b.input.xyz_out}},
+      {"uv", {a.input.uv, b.input.uv}},
+      {"mask", {a.targets.mask, b.targets.mask}},
+      {"region", {a.targets.region, b.targets.region}},
+      {"coord", {a.targets.coord, b.targets.coord}},
+      {"rot_allo", {a.targets.rot_allo, b.targets.rot_allo}},
+      {"site", {a.targets.site, b.targets.site}},
+      {"t_mm", {a.t_mm, b.t_mm}},
+      {"box", {a.box, b.box}}};
+  for (const auto& [name, pair] : tensors) {
+    ASSERT_TRUE(pair.first.defined() && pair.second.defined()) << name;
+    EXPECT_TRUE(torch::equal(pair.first, pair.second)) << name;
+  }
+  EXPECT_EQ(b.input.rgb.abs().max().item<float>(), 0.f);
+  EXPECT_EQ(b.input.xyz_fuse.abs().max().item<float>(), 0.f);
+  EXPECT_GT(a.input.xyz_fuse.abs().max().item<float>(), 0.f);
+  // Not vacuous: the targets are seen, some with the sensor's holes (missing depth at visible
+  // pixels) and some occluded.
+  const auto visible = a.targets.mask.squeeze(1) > 0.5;
+  EXPECT_GT(visible.sum().item<int64_t>(), 15 * 20);
+  const auto z = b.input.xyz_out.select(1, 2).masked_select(visible);
+  EXPECT_GT((z > 0).sum().item<int64_t>(), 15 * 20);
+  EXPECT_GT((z <= 0).sum().item<int64_t>(), 0);
+  // Sparse samples refuse augmentation (their rgb is not made).
+  c.augment.enabled = true;
+  EXPECT_THROW(random_pose_batch(c, sparse, 2), rdpn::InternalError);
 }
 
 TEST(HeadPhase, FrozenHeadStaysAsTheHeadPhaseLeftIt) {

@@ -1,7 +1,6 @@
 #include "train/training/dataset.h"
 
 #include <algorithm>
-#include <climits>
 #include <cmath>
 #include <limits>
 #include <set>
@@ -27,10 +26,6 @@ fs::path split_folder(const std::string& text) {
 
 constexpr int kNoiseMargin = 16;
 
-// The exact depth of `labels` (CV_32F, mm) with `model`'s sensor noise applied inside the box
-// `visible` and a margin of 16 pixels (where the head reads depth: its input is multiplied by the
-// mask, which the head phase's corruption dilates by at most a few pixels), exact outside it; the
-// noise of that region costs a fraction of the whole image's.
 // The region of a map of `width` x `height` pixels that gets depth noise for the visible box
 // `visible` (both in the map's pixels): the box and its margin, clipped to the map.
 cv::Rect noise_roi(const cv::Rect& visible, int width, int height) {
@@ -44,6 +39,10 @@ Intrinsics roi_camera(const Intrinsics& k, const cv::Rect& roi) {
   return window_camera(k, {roi.x, roi.y, roi.x + roi.width, roi.y + roi.height});
 }
 
+// The exact depth of `labels` (CV_32F, mm) with `model`'s sensor noise applied inside the box
+// `visible` and a margin of 16 pixels (where the head reads depth: its input is multiplied by the
+// mask, which the head phase's corruption dilates by at most a few pixels), exact outside it; the
+// noise of that region costs a fraction of the whole image's.
 cv::Mat depth_with_noise_around(const LabelImage& labels, const Intrinsics& k,
                                 const cv::Rect& visible, const DepthNoiseModel& model,
                                 uint64_t seed) {

@@ -255,15 +255,16 @@ TEST(HeadPhase, FrozenHeadStaysAsTheHeadPhaseLeftIt) {
 // The head alone, trained for a short budget on exact maps of random rotations, reads the
 // rotation off exact maps of rotations it has not seen.
 // Measured on the tiny dataset of the built-in flying recipe: 12.7 deg after 1000 steps, 11.3
-// after 1500 (untrained 138.7); the bar was 10 deg on the flying scenes of the old sampler.
-TEST(HeadPhase, RotationOfUnseenPosesFromExactMapsBelow15Degrees) {
+// after 1500, 9.0 after 2000 (untrained 138.7): issue 18's bar of 10 deg (2000 steps since the
+// head phase's samples trace only what the head reads).
+TEST(HeadPhase, RotationOfUnseenPosesFromExactMapsBelow10Degrees) {
   TrainConfig c = test::tiny_config(test::fresh_dir());
   c.data.obj_ids = {4};  // an object without symmetries (assets/symmetries.json)
   c.data.max_instances = 0;
   c.model.pose_channels = 64;
   c.model.pose_groups = 16;
   c.model.pose_fc = {256, 128};
-  c.head.steps = 1000;
+  c.head.steps = 2000;
   c.head.batch_size = 32;
   c.head.lr = 3e-3;
   c.head.maps.enabled = false;
@@ -276,7 +277,7 @@ TEST(HeadPhase, RotationOfUnseenPosesFromExactMapsBelow15Degrees) {
   FitOptions quiet;
   quiet.progress = false;
   const FitResult result = fit(c, quiet);
-  ASSERT_EQ(result.last_step, 1000);
+  ASSERT_EQ(result.last_step, c.head.steps);
   RdpnNet net(c.model);
   load_checkpoint(result.checkpoint, net, nullptr);
   Dataset dataset(c.data, c.object_table_options());
@@ -291,7 +292,7 @@ TEST(HeadPhase, RotationOfUnseenPosesFromExactMapsBelow15Degrees) {
       "head on exact maps of unseen poses: median rotation error %.1f deg (untrained %.1f)\n",
       after, before);
   EXPECT_GT(before, 60.0) << "an untrained head should be far off";
-  EXPECT_LT(after, 15.0) << "median rotation error on unseen poses (deg), untrained " << before;
+  EXPECT_LT(after, 10.0) << "median rotation error on unseen poses (deg), untrained " << before;
 }
 
 }  // namespace

@@ -68,6 +68,25 @@ Batch random_pose_batch(const TrainConfig& c, const RandomPoseOptions& options, 
   return loader.next();
 }
 
+// Expects the pose head's inputs and targets of two batches (everything but rgb and xyz_fuse)
+// to be the same tensors bit for bit.
+void expect_same_head_tensors(const Batch& a, const Batch& b) {
+  const std::vector<std::pair<const char*, std::pair<torch::Tensor, torch::Tensor>>> tensors = {
+      {"xyz_out", {a.input.xyz_out, b.input.xyz_out}},
+      {"uv", {a.input.uv, b.input.uv}},
+      {"mask", {a.targets.mask, b.targets.mask}},
+      {"region", {a.targets.region, b.targets.region}},
+      {"coord", {a.targets.coord, b.targets.coord}},
+      {"rot_allo", {a.targets.rot_allo, b.targets.rot_allo}},
+      {"site", {a.targets.site, b.targets.site}},
+      {"t_mm", {a.t_mm, b.t_mm}},
+      {"box", {a.box, b.box}}};
+  for (const auto& [name, pair] : tensors) {
+    ASSERT_TRUE(pair.first.defined() && pair.second.defined()) << name;
+    EXPECT_TRUE(torch::equal(pair.first, pair.second)) << name;
+  }
+}
+
 TEST(HeadPhase, CorruptedMapsStayInRangeAndDeterministic) {
   TrainConfig c = test::tiny_config(test::fresh_dir());
   Dataset dataset(c.data, c.object_table_options());
@@ -158,22 +177,9 @@ TEST(HeadPhase, CropWindowSamplesAreBitIdenticalToWholeFrameSamples) {
   const int count = 15;  // every instance of the tiny split once
   const Batch a = random_pose_batch(c, window, count);
   const Batch b = random_pose_batch(c, whole, count);
-  const std::vector<std::pair<const char*, std::pair<torch::Tensor, torch::Tensor>>> tensors = {
-      {"rgb", {a.input.rgb, b.input.rgb}},
-      {"xyz_fuse", {a.input.xyz_fuse, b.input.xyz_fuse}},
-      {"xyz_out", {a.input.xyz_out, b.input.xyz_out}},
-      {"uv", {a.input.uv, b.input.uv}},
-      {"mask", {a.targets.mask, b.targets.mask}},
-      {"region", {a.targets.region, b.targets.region}},
-      {"coord", {a.targets.coord, b.targets.coord}},
-      {"rot_allo", {a.targets.rot_allo, b.targets.rot_allo}},
-      {"site", {a.targets.site, b.targets.site}},
-      {"t_mm", {a.t_mm, b.t_mm}},
-      {"box", {a.box, b.box}}};
-  for (const auto& [name, pair] : tensors) {
-    ASSERT_TRUE(pair.first.defined() && pair.second.defined()) << name;
-    EXPECT_TRUE(torch::equal(pair.first, pair.second)) << name;
-  }
+  expect_same_head_tensors(a, b);
+  EXPECT_TRUE(torch::equal(a.input.rgb, b.input.rgb));
+  EXPECT_TRUE(torch::equal(a.input.xyz_fuse, b.input.xyz_fuse));
   // Not vacuous: the targets are seen with depth, and some pixels lack it (the sensor model).
   const auto visible = a.targets.mask.squeeze(1) > 0.5;
   EXPECT_GT(visible.sum().item<int64_t>(), 15 * 20);
@@ -194,25 +200,12 @@ TEST(HeadPhase, SparseSamplesGiveTheHeadTheCropWindowsInputsBitForBit) {
   const int count = 15;  // every instance of the tiny split once
   const Batch a = random_pose_batch(c, window, count);
   const Batch b = random_pose_batch(c, sparse, count);
-  const std::vector<std::pair<const char*, std::pair<torch::Tensor, torch::Tensor>>> tensors = {
-      {"xyz_out", {a.input.xyz_out, b.input.xyz_out}},
-      {"uv", {a.input.uv, b.input.uv}},
-      {"mask", {a.targets.mask, b.targets.mask}},
-      {"region", {a.targets.region, b.targets.region}},
-      {"coord", {a.targets.coord, b.targets.coord}},
-      {"rot_allo", {a.targets.rot_allo, b.targets.rot_allo}},
-      {"site", {a.targets.site, b.targets.site}},
-      {"t_mm", {a.t_mm, b.t_mm}},
-      {"box", {a.box, b.box}}};
-  for (const auto& [name, pair] : tensors) {
-    ASSERT_TRUE(pair.first.defined() && pair.second.defined()) << name;
-    EXPECT_TRUE(torch::equal(pair.first, pair.second)) << name;
-  }
+  expect_same_head_tensors(a, b);
   EXPECT_EQ(b.input.rgb.abs().max().item<float>(), 0.f);
   EXPECT_EQ(b.input.xyz_fuse.abs().max().item<float>(), 0.f);
   EXPECT_GT(a.input.xyz_fuse.abs().max().item<float>(), 0.f);
   // Not vacuous: the targets are seen, some with the sensor's holes (missing depth at visible
-  // pixels) and some occluded.
+  // pixels).
   const auto visible = a.targets.mask.squeeze(1) > 0.5;
   EXPECT_GT(visible.sum().item<int64_t>(), 15 * 20);
   const auto z = b.input.xyz_out.select(1, 2).masked_select(visible);

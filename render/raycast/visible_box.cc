@@ -18,19 +18,21 @@ cv::Rect visible_box(const FrameScene& scene, const Intrinsics& camera, const Pi
   const int per_row = trace_blocks_per_row(local), bands = trace_blocks_per_column(local);
   std::vector<RayHit> hits(static_cast<size_t>(w) * h);  // instance -1 where not traced
   std::vector<uint8_t> traced(static_cast<size_t>(per_row) * bands, 0), wanted(traced.size());
-  // Traces the blocks [bu0, bu1) x [bv0, bv1) not traced yet.
+  std::vector<size_t> marked;  // the entries of `wanted` set for the trace in progress
+  // Traces the blocks [bu0, bu1) x [bv0, bv1) not traced yet; `wanted` is all 0 again after.
   const auto trace = [&](int bu0, int bu1, int bv0, int bv1) {
-    std::fill(wanted.begin(), wanted.end(), uint8_t{0});
-    bool any = false;
+    marked.clear();
     for (int bv = bv0; bv < bv1; ++bv) {
       for (int bu = bu0; bu < bu1; ++bu) {
         const size_t i = static_cast<size_t>(bv) * per_row + bu;
         if (traced[i]) continue;
         traced[i] = wanted[i] = 1;
-        any = true;
+        marked.push_back(i);
       }
     }
-    if (any) scene.trace_blocks(window, local, hits.data(), wanted.data());
+    if (marked.empty()) return;
+    scene.trace_blocks(window, local, hits.data(), wanted.data());
+    for (const size_t i : marked) wanted[i] = 0;
   };
   const auto seen = [&](int u, int v) {
     return hits[static_cast<size_t>(v) * w + u].instance == instance;

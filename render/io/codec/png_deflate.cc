@@ -46,7 +46,7 @@ void append_be32(std::string& out, uint32_t value) {
   for (int shift = 24; shift >= 0; shift -= 8) out.push_back(static_cast<char>(value >> shift));
 }
 
-void append_png_chunk(std::string& png, const char* type, const std::string& data) {
+void append_png_chunk(std::string& png, const char* type, std::string_view data) {
   append_be32(png, static_cast<uint32_t>(data.size()));
   const size_t start = png.size();
   png.append(type, 4);
@@ -79,7 +79,7 @@ std::string encode_png_deflate(const void* pixels, int width, int height, size_t
   header.push_back(0);                                      // no interlace
   append_png_chunk(png, "IHDR", header);
   append_png_chunk(png, "IDAT",
-                   std::string(reinterpret_cast<const char*>(stream.data()), stream.size()));
+                   std::string_view(reinterpret_cast<const char*>(stream.data()), stream.size()));
   append_png_chunk(png, "IEND", "");
   return png;
 }

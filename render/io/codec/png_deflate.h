@@ -7,13 +7,14 @@
 #include <cstddef>
 #include <cstdint>
 #include <string>
+#include <string_view>
 
 namespace rdpn {
 
 /// The PNG container, shared by the project's PNG writers (this one and image_io.cc's runs-only
 /// mask writer): `value` big-endian, and one chunk (length, type, data, CRC-32 of type + data).
 void append_be32(std::string& out, uint32_t value);
-void append_png_chunk(std::string& png, const char* type, const std::string& data);
+void append_png_chunk(std::string& png, const char* type, std::string_view data);
 
 /// How the pixels given to encode_png_deflate are laid out (host byte order).
 enum class PngPixels {

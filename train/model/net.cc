@@ -1,5 +1,7 @@
 #include "train/model/net.h"
 
+#include <limits>
+
 #include "render/util/error.h"
 #include "train/model/flops.h"
 
@@ -211,6 +213,21 @@ void RdpnNetImpl::predict_pose(const PoseMaps& maps, const NetInput& input, NetO
     x = F::leaky_relu(counted(fc, x), F::LeakyReLUFuncOptions().negative_slope(0.1));
   out->rot6d = counted(fc_rot_, x);
   out->site = counted(fc_site_, x);
+  if (options_.site_z_from_depth) {
+    const auto z = visible_depth_median(maps.mask, input.xyz_out).to(out->site.dtype());
+    out->site =
+        torch::cat({out->site.slice(1, 0, 2), out->site.slice(1, 2, 3) + z.unsqueeze(1)}, 1);
+  }
+}
+
+torch::Tensor visible_depth_median(const torch::Tensor& mask, const torch::Tensor& xyz) {
+  torch::NoGradGuard no_grad;
+  const auto z = xyz.select(1, 2).flatten(1).to(torch::kFloat32);
+  const auto held = (mask.flatten(1) > 0.5) & (z > 0);
+  const auto median = std::get<0>(
+      torch::where(held, z, torch::full_like(z, std::numeric_limits<float>::quiet_NaN()))
+          .nanmedian(1));
+  return torch::nan_to_num(median, 0.0);
 }
 
 void set_mask_maps(bool mask_raw, NetOutput* out) {

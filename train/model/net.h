@@ -7,7 +7,8 @@
 //     1x1 conv to 1 (mask logit) + 3 (residual or coordinates) + K + 1 (region logits)
 //   pose predictor on [coordinates, argmax-anchor coordinates, region attention, UV, Cxyz64]
 //     (each by the switches; optionally times the predicted mask): three 3x3 stride-2 convs with
-//     GroupNorm, FCs, then 6 (allocentric 6D rotation) and 3 (SITE translation).
+//     GroupNorm, FCs, then 6 (allocentric 6D rotation) and 3 (SITE translation; its z optionally
+//     an offset from the input's visible depth, NetOptions::site_z_from_depth).
 #include <torch/torch.h>
 
 #include "train/model/net_options.h"
@@ -40,6 +41,11 @@ struct PoseMaps {
   torch::Tensor coordinates;  // [B, 3, m, m] residual (RDPN) or object coordinates (plain)
   torch::Tensor region_prob;  // [B, K, m, m] probabilities over the K anchors (residual mode)
 };
+
+/// The depth SITE's z starts from with NetOptions::site_z_from_depth: per crop, the median (the
+/// lower of the two middle values) of xyz's z over the pixels where mask > 0.5 and z > 0; 0 for a
+/// crop with none. mask [B, 1, m, m], xyz [B, 3, m, m] -> [B] (float32, no gradient).
+torch::Tensor visible_depth_median(const torch::Tensor& mask, const torch::Tensor& xyz);
 
 /// Sets out->mask and out->mask_prob from out->mask_out as NetOptions::mask_raw says.
 void set_mask_maps(bool mask_raw, NetOutput* out);

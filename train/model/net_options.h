@@ -40,6 +40,12 @@ struct NetOptions {
   // core/gdrn_modeling/models/model_utils.py get_mask_prob): the raw channel itself is the mask
   // map of the L1 loss, and the probability is that map min-max normalised over each crop.
   bool mask_raw = false;
+  // SITE's z (model.site_z). false ("regressed", GDR-Net's and the official code's): the head
+  // regresses t_z_m / (n / side) outright. true ("input_depth", the project's): the head regresses
+  // an offset from the median z of the camera xyz map (Cxyz64) over the pixels its mask map holds
+  // (> 0.5) that have a depth, which with model.xyz_input zoom is in SITE's z units; the depth is
+  // then read off the input, the head learns only the surface-to-origin offset.
+  bool site_z_from_depth = false;
 
   int fuse_size() const { return input_size / 8; }
   int output_size() const { return input_size / 4; }

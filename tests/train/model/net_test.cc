@@ -79,6 +79,53 @@ TEST(Net, MaskMapsFollowTheMaskOutputSwitch) {
   EXPECT_TRUE(torch::equal(out.mask_prob, torch::zeros({1, 1, 2, 2})));
 }
 
+TEST(Net, VisibleDepthMedianReadsOnlyMaskedPixelsWithADepth) {
+  // Crop 0: masked z {3, 1, 2, 5} and two masked holes (z 0); a 9 under a 0.5 mask and an
+  // unmasked 9 are not read: median 2, the lower middle of 1 2 3 5 (with the holes read it would
+  // be 1, with the 0.5 pixel 3). Crop 1: nothing masked has a depth: 0.
+  const auto mask = torch::tensor({1.0f, 1.0f, 1.0f, 1.0f, 1.0f, 1.0f, 0.5f, 0.0f,  //
+                                   1.0f, 0.0f, 0.0f, 0.0f, 0.0f, 0.0f, 0.0f, 0.0f})
+                        .view({2, 1, 2, 4});
+  auto xyz = torch::zeros({2, 3, 2, 4});
+  xyz.select(1, 2).copy_(torch::tensor({3.0f, 1.0f, 2.0f, 5.0f, 0.0f, 0.0f, 9.0f, 9.0f,  //
+                                        0.0f, 7.0f, 7.0f, 7.0f, 7.0f, 7.0f, 7.0f, 7.0f})
+                             .view({2, 2, 4}));
+  xyz.select(1, 0).fill_(100.0f);  // x and y are not read
+  EXPECT_TRUE(torch::equal(visible_depth_median(mask, xyz), torch::tensor({2.0f, 0.0f})))
+      << visible_depth_median(mask, xyz);
+}
+
+TEST(Net, SiteZFromDepthAddsTheVisibleMedianToTheRegressedZAlone) {
+  NetOptions o = NetOptions::preset("tiny");
+  const int64_t m = o.output_size();
+  NetInput input = zero_input(o, 2);
+  torch::manual_seed(5);
+  input.uv.uniform_();
+  input.anchors.uniform_();
+  input.xyz_out.uniform_(0.5, 2.0);
+  PoseMaps maps;
+  maps.mask = (torch::rand({2, 1, m, m}) > 0.6).to(torch::kFloat32);
+  maps.coordinates = torch::rand({2, 3, m, m});
+  maps.region_prob = torch::softmax(torch::randn({2, o.anchors, m, m}), 1);
+  const auto predict = [&](bool from_depth) {
+    o.site_z_from_depth = from_depth;
+    torch::manual_seed(11);  // the same weights for both
+    RdpnNet net(o);
+    net->eval();
+    NetOutput out;
+    net->predict_pose(maps, input, &out);
+    return out;
+  };
+  const NetOutput regressed = predict(false), from_depth = predict(true);
+  const auto median = visible_depth_median(maps.mask, input.xyz_out);
+  ASSERT_GT(median.min().item<float>(), 0.5f);
+  EXPECT_TRUE(torch::equal(from_depth.rot6d, regressed.rot6d));
+  EXPECT_TRUE(torch::equal(from_depth.site.slice(1, 0, 2), regressed.site.slice(1, 0, 2)));
+  EXPECT_TRUE(
+      torch::allclose(from_depth.site.select(1, 2), regressed.site.select(1, 2) + median, 0, 1e-6))
+      << from_depth.site << regressed.site << median;
+}
+
 TEST(Net, PresetSizes) {
   // The figures quoted in train/README.md.
   for (const char* name : {"paper", "cpu"}) {

@@ -312,6 +312,13 @@ TEST(Config, UnknownKeysAndBadValuesAreErrorsNamingTheKey) {
   EXPECT_NE(message("modle: {}").find("modle"), std::string::npos);
   EXPECT_NE(message("model: {coordinates: polar}").find("model.coordinates"), std::string::npos);
   EXPECT_NE(message("", {"optim.lrr=1"}).find("optim.lrr"), std::string::npos);
+  // SITE's z from the input depth needs the input's z in SITE's units.
+  EXPECT_NE(message("model: {site_z: input_depth, xyz_input: absolute}").find("model.site_z"),
+            std::string::npos);
+  EXPECT_NE(message("model: {site_z: input_depth, xyz_input: zoom}").find("no error"),
+            std::string::npos);
+  EXPECT_TRUE(parse_config("model: {site_z: input_depth, xyz_input: zoom}", "my.yaml")
+                  .model.site_z_from_depth);
   EXPECT_NE(message("").find("no error"), std::string::npos);
   // --set overrides, and the resolved YAML parses back to the same configuration.
   const TrainConfig c = parse_config("model: {preset: paper}", "my.yaml",

@@ -1,0 +1,99 @@
+#!/usr/bin/env python3
+"""Two or more evaluations of the same split side by side (markdown on stdout).
+
+usage: compare_evals.py MODELS_INFO SPLIT_DIR EVAL_DIR...
+
+Each EVAL_DIR is an `rdpn-train eval --out` folder (targets.csv, the BOP results csv). For every
+object, per evaluation: ADD(-S) within 0.1 d, 5 deg 5 cm, median rotation and translation error,
+and the depth error of the estimates against SPLIT_DIR's scene_gt.json (median |dz| and the mean
+of dz / z, the relative depth bias; images with one instance of the object only). Each evaluation
+after the first is compared with the first target by target at 0.1 d: the targets only the first
+passes / only this one passes, and the exact two-sided sign test on them.
+"""
+import csv
+import glob
+import json
+import os
+import statistics
+import sys
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from ablation_table import sign_test  # noqa: E402
+
+
+def targets(folder):
+    """{obj_id: {(scene_id, im_id, gt_index): row}} of one evaluation's targets.csv."""
+    out = {}
+    with open(os.path.join(folder, "targets.csv")) as f:
+        for r in csv.DictReader(f):
+            out.setdefault(r["obj_id"], {})[(r["scene_id"], r["im_id"], r["gt_index"])] = r
+    return out
+
+
+def depth_errors(folder, split, obj_id):
+    """dz (mm) and dz / z of the estimates of obj_id in images holding one instance of it."""
+    results = glob.glob(os.path.join(folder, "*.csv"))
+    results = [p for p in results if os.path.basename(p) != "targets.csv"]
+    if len(results) != 1:
+        sys.exit("%s: expected one BOP results csv, found %d" % (folder, len(results)))
+    estimates = {}
+    with open(results[0]) as f:
+        for r in csv.DictReader(f):
+            if r["obj_id"] == obj_id:
+                estimates[(int(r["scene_id"]), int(r["im_id"]))] = float(r["t"].split()[2])
+    dz, relative = [], []
+    for scene in sorted(glob.glob(os.path.join(split, "[0-9]" * 6))):
+        gt = json.load(open(os.path.join(scene, "scene_gt.json")))
+        for im, instances in gt.items():
+            mine = [g for g in instances if str(g["obj_id"]) == obj_id]
+            key = (int(os.path.basename(scene)), int(im))
+            if len(mine) != 1 or key not in estimates:
+                continue
+            z = mine[0]["cam_t_m2c"][2]
+            dz.append(estimates[key] - z)
+            relative.append((estimates[key] - z) / z)
+    return dz, relative
+
+
+def median(values):
+    """The upper middle value, as the evaluator's report (train/eval/eval_report.cc)."""
+    values = sorted(values)
+    return values[len(values) // 2] if values else float("nan")
+
+
+def main():
+    if len(sys.argv) < 4:
+        sys.exit(__doc__)
+    info = json.load(open(sys.argv[1]))
+    split, folders = sys.argv[2], sys.argv[3:]
+    evals = [targets(f) for f in folders]
+    print("| obj | evaluation | targets | ADD(-S) 0.1 d | 5 deg 5 cm | median re (deg) | "
+          "median te (mm) | median abs dz (mm) | mean dz / z | only first / only this | p |")
+    print("|---|---|---|---|---|---|---|---|---|---|---|")
+    for obj_id in sorted(evals[0], key=int):
+        threshold = 0.1 * info[obj_id]["diameter"]
+        first = evals[0][obj_id]
+        for folder, rows in zip(folders, evals):
+            rows = rows.get(obj_id, {})
+            if rows.keys() != first.keys():
+                sys.exit("%s and %s evaluated different targets" % (folders[0], folder))
+            passed = {k: float(r["add_s_mm"]) < threshold for k, r in rows.items()}
+            five = sum(float(r["re_deg"]) < 5 and float(r["te_mm"]) < 50 for r in rows.values())
+            dz, relative = depth_errors(folder, split, obj_id)
+            compare = "-", "-"
+            if folder != folders[0]:
+                was = {k: float(r["add_s_mm"]) < threshold for k, r in first.items()}
+                only_first = sum(was[k] and not passed[k] for k in rows)
+                only_this = sum(passed[k] and not was[k] for k in rows)
+                compare = ("%d / %d" % (only_first, only_this),
+                           "%.3g" % sign_test(only_first, only_this))
+            print("| %s | %s | %d | %.1f %% | %.1f %% | %.1f | %.1f | %.1f | %+.2f %% | %s | %s |" % (
+                obj_id, os.path.basename(folder.rstrip("/")), len(rows),
+                100.0 * sum(passed.values()) / len(rows), 100.0 * five / len(rows),
+                median(float(r["re_deg"]) for r in rows.values()),
+                median(float(r["te_mm"]) for r in rows.values()), median(abs(d) for d in dz),
+                100.0 * statistics.mean(relative) if relative else float("nan"), *compare))
+
+
+if __name__ == "__main__":
+    main()

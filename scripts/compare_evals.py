@@ -67,28 +67,38 @@ def main():
     info = json.load(open(sys.argv[1]))
     split, folders = sys.argv[2], sys.argv[3:]
     evals = [targets(f) for f in folders]
+    objects = sorted(evals[0], key=int)
+    if len(objects) > 1:  # every target pooled, each within its own object's 0.1 d
+        for e in evals:
+            e["all"] = {(o,) + k: r for o in objects for k, r in e.get(o, {}).items()}
+        objects.append("all")
     print("| obj | evaluation | targets | ADD(-S) 0.1 d | 5 deg 5 cm | median re (deg) | "
           "median te (mm) | median abs dz (mm) | mean dz / z | only first / only this | p |")
     print("|---|---|---|---|---|---|---|---|---|---|---|")
-    for obj_id in sorted(evals[0], key=int):
-        threshold = 0.1 * info[obj_id]["diameter"]
+    for obj_id in objects:
         first = evals[0][obj_id]
-        for folder, rows in zip(folders, evals):
-            rows = rows.get(obj_id, {})
+        was = {k: float(r["add_s_mm"]) < 0.1 * info[r["obj_id"]]["diameter"]
+               for k, r in first.items()}
+        for folder, found in zip(folders, evals):
+            rows = found.get(obj_id, {})
             if rows.keys() != first.keys():
                 sys.exit("%s and %s evaluated different targets" % (folders[0], folder))
-            passed = {k: float(r["add_s_mm"]) < threshold for k, r in rows.items()}
+            passed = {k: float(r["add_s_mm"]) < 0.1 * info[r["obj_id"]]["diameter"]
+                      for k, r in rows.items()}
             five = sum(float(r["re_deg"]) < 5 and float(r["te_mm"]) < 50 for r in rows.values())
-            dz, relative = depth_errors(folder, split, obj_id)
+            dz, relative = [], []
+            for o in (objects[:-1] if obj_id == "all" else [obj_id]):
+                d, rel = depth_errors(folder, split, o)
+                dz += d
+                relative += rel
             compare = "-", "-"
             if folder != folders[0]:
-                was = {k: float(r["add_s_mm"]) < threshold for k, r in first.items()}
                 only_first = sum(was[k] and not passed[k] for k in rows)
                 only_this = sum(passed[k] and not was[k] for k in rows)
                 compare = ("%d / %d" % (only_first, only_this),
                            "%.3g" % sign_test(only_first, only_this))
             print("| %s | %s | %d | %.1f %% | %.1f %% | %.1f | %.1f | %.1f | %+.2f %% | %s | %s |" % (
-                obj_id, os.path.basename(folder.rstrip("/")), len(rows),
+                obj_id, folder.rstrip("/"), len(rows),
                 100.0 * sum(passed.values()) / len(rows), 100.0 * five / len(rows),
                 median(float(r["re_deg"]) for r in rows.values()),
                 median(float(r["te_mm"]) for r in rows.values()), median(abs(d) for d in dz),

@@ -13,6 +13,10 @@ model:
   decoder_channels: 128
   decoder_conv_pairs: 2
   xyz_input: zoom
+  # SITE's z as an offset from the input's visible depth (train/README.md): on this split's
+  # held-out targets the head on exact maps went from 27.7 to 59.6 % ADD(-S) 0.1 d with it (2 / 17
+  # discordant targets, p 0.0007; on the decoder's maps 4.3 -> 8.5 %), train/RESULTS.md.
+  site_z: input_depth
 head:
   steps: 2000
   batch_size: 32

@@ -161,7 +161,7 @@ void read_model(Section s, TrainConfig& c) {
                       "(the camera xyz map's z in SITE's z units)",
                       "input_depth with xyz_input " +
                           std::string(c.xyz_zoom ? "zoom" : "absolute") + " and xyz_scale_mm " +
-                          std::to_string(c.xyz_scale_mm));
+                          yaml::format_number(c.xyz_scale_mm));
 }
 
 void read_loss(Section s, TrainConfig& c) {

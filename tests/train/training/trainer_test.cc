@@ -313,8 +313,11 @@ TEST(Config, UnknownKeysAndBadValuesAreErrorsNamingTheKey) {
   EXPECT_NE(message("model: {coordinates: polar}").find("model.coordinates"), std::string::npos);
   EXPECT_NE(message("", {"optim.lrr=1"}).find("optim.lrr"), std::string::npos);
   // SITE's z from the input depth needs the input's z in SITE's units.
-  EXPECT_NE(message("model: {site_z: input_depth, xyz_input: absolute}").find("model.site_z"),
-            std::string::npos);
+  const std::string site_z = message("model: {site_z: input_depth, xyz_input: absolute}");
+  EXPECT_NE(site_z.find("model.site_z"), std::string::npos) << site_z;
+  EXPECT_NE(site_z.find("found input_depth with xyz_input absolute and xyz_scale_mm 1000"),
+            std::string::npos)
+      << site_z;
   EXPECT_NE(message("model: {site_z: input_depth, xyz_input: zoom}").find("no error"),
             std::string::npos);
   EXPECT_TRUE(parse_config("model: {site_z: input_depth, xyz_input: zoom}", "my.yaml")

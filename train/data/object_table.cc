@@ -63,6 +63,7 @@ ObjectTable make_object_table(const ObjectDb& db, const std::vector<int>& obj_id
   size_t max_symmetries = 1;
   table.anchors_norm = torch::zeros({n, std::max(k, 1), 3});
   table.points = torch::zeros({n, options.pm_points, 3});
+  table.coord_frame = torch::zeros({n, 6});
   for (int row = 0; row < n; ++row) {
     const ObjectModel& model = db.at(obj_ids[row]);
     ObjectEntry entry;
@@ -79,6 +80,11 @@ ObjectTable make_object_table(const ObjectDb& db, const std::vector<int>& obj_id
     entry.anchors = static_cast<int>(model.anchors.size()) == k && !options.recompute_anchors
                         ? model.anchors
                         : AnchorSet(compute_anchors(model.mesh, k));
+    auto frame = table.coord_frame.accessor<float, 2>();
+    for (int c = 0; c < 3; ++c) {
+      frame[row][c] = static_cast<float>(entry.centre_mm[c]);
+      frame[row][3 + c] = static_cast<float>(entry.scale_mm[c]);
+    }
     auto anchors = table.anchors_norm.accessor<float, 3>();
     for (int i = 0; i < k; ++i) {
       const Eigen::Vector3d a =

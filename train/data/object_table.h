@@ -41,6 +41,7 @@ struct ObjectTable {
   std::vector<ObjectEntry> entries;
   std::map<int, int> index_of_obj;  // obj_id -> row
   torch::Tensor anchors_norm;       // [n_obj, K, 3] float: (anchor - centre) / scale
+  torch::Tensor coord_frame;        // [n_obj, 6] float: centre (mm), then scale (mm)
   torch::Tensor points;             // [n_obj, P, 3] float: model points / largest extent
   torch::Tensor symmetries;         // [n_obj, S, 3, 3] float: rotations, padded with identity
   uint64_t anchors_hash = 0;        // FNV-1a over the anchors (mm floats) of every object

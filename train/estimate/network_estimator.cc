@@ -113,9 +113,7 @@ std::vector<PoseResult> NetworkEstimator::estimate(const RgbdImage& image,
                                          request.bbox_xywh.data(), row, sample_options_));
     }
     const NetInput cpu_input = collate_inputs(samples, table_);
-    const NetInput input{cpu_input.rgb.to(device_), cpu_input.xyz_fuse.to(device_),
-                         cpu_input.xyz_out.to(device_), cpu_input.uv.to(device_),
-                         cpu_input.anchors.to(device_)};
+    const NetInput input = input_to(cpu_input, device_);
     NetOutput out = forward_in(net_, input, precision_);
     if (options_.head_on_exact_maps) {
       const NetOutput exact = head_on_exact_maps(image, requests, first, last);

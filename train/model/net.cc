@@ -3,6 +3,7 @@
 #include <limits>
 
 #include "render/util/error.h"
+#include "train/data/pose_encoding.h"
 #include "train/model/flops.h"
 
 namespace rdpn::train {
@@ -182,16 +183,20 @@ PoseMaps RdpnNetImpl::decoder_maps(const NetOutput& out) const {
   return maps;
 }
 
+torch::Tensor RdpnNetImpl::argmax_anchor_coordinates(const PoseMaps& maps,
+                                                     const NetInput& input) const {
+  // Coordinates of the most probable anchor (classes 1..K; background excluded).
+  const auto index = maps.region_prob.argmax(1);  // [B, m, m] in 0..K-1
+  const int64_t b = index.size(0), m = index.size(1), k = input.anchors.size(1);
+  const auto flat = index.view({b, m * m, 1}).expand({b, m * m, 3});
+  RDPN_CHECK(k == options_.anchors) << "anchors " << k;
+  return input.anchors.gather(1, flat).permute({0, 2, 1}).reshape({b, 3, m, m});
+}
+
 torch::Tensor RdpnNetImpl::pose_input(const PoseMaps& maps, const NetInput& input) const {
   std::vector<torch::Tensor> parts{maps.coordinates};
   if (options_.residual) {
-    // Coordinates of the most probable anchor (classes 1..K; background excluded).
-    const auto index = maps.region_prob.argmax(1);  // [B, m, m] in 0..K-1
-    const int64_t b = index.size(0), m = index.size(1), k = input.anchors.size(1);
-    const auto flat = index.view({b, m * m, 1}).expand({b, m * m, 3});
-    RDPN_CHECK(k == options_.anchors) << "anchors " << k;
-    const auto anchor_xyz = input.anchors.gather(1, flat).permute({0, 2, 1}).reshape({b, 3, m, m});
-    parts.push_back(anchor_xyz);
+    parts.push_back(argmax_anchor_coordinates(maps, input));
     if (options_.region_attention) parts.push_back(maps.region_prob);
   }
   if (options_.correspondences != Correspondences::k3d3d) parts.push_back(input.uv);
@@ -214,20 +219,62 @@ void RdpnNetImpl::predict_pose(const PoseMaps& maps, const NetInput& input, NetO
   out->rot6d = counted(fc_rot_, x);
   out->site = counted(fc_site_, x);
   if (options_.site_z_from_depth) {
-    const auto z = visible_depth_median(maps.mask, input.xyz_out).to(out->site.dtype());
+    const auto z = site_z_reference(maps, input, out->rot6d).to(out->site.dtype());
     out->site =
         torch::cat({out->site.slice(1, 0, 2), out->site.slice(1, 2, 3) + z.unsqueeze(1)}, 1);
   }
 }
 
+torch::Tensor RdpnNetImpl::site_z_reference(const PoseMaps& maps, const NetInput& input,
+                                            const torch::Tensor& rot6d) const {
+  if (!options_.site_z_rotated) return visible_depth_median(maps.mask, input.xyz_out);
+  torch::NoGradGuard no_grad;
+  const auto coords = options_.residual ? argmax_anchor_coordinates(maps, input) + maps.coordinates
+                                        : maps.coordinates;
+  RDPN_CHECK(input.coord_frame.defined() && input.site_z_per_m.defined())
+      << "model.site_z input_depth_rotated needs NetInput::coord_frame and site_z_per_m";
+  return rotated_depth_median(maps.mask, input.xyz_out, coords, input.coord_frame,
+                              input.site_z_per_m, rotation_from_6d(rot6d.to(torch::kFloat32)));
+}
+
+namespace {
+
+// Per row of values [B, N], the median (the lower of the two middle values) of the entries where
+// held [B, N] is true; 0 for a row with none.
+torch::Tensor held_median(const torch::Tensor& values, const torch::Tensor& held) {
+  const auto nan = torch::full_like(values, std::numeric_limits<float>::quiet_NaN());
+  return torch::nan_to_num(std::get<0>(torch::where(held, values, nan).nanmedian(1)), 0.0);
+}
+
+}  // namespace
+
 torch::Tensor visible_depth_median(const torch::Tensor& mask, const torch::Tensor& xyz) {
   torch::NoGradGuard no_grad;
   const auto z = xyz.select(1, 2).flatten(1).to(torch::kFloat32);
+  return held_median(z, (mask.flatten(1) > 0.5) & (z > 0));
+}
+
+torch::Tensor rotated_depth_median(const torch::Tensor& mask, const torch::Tensor& xyz,
+                                   const torch::Tensor& coords, const torch::Tensor& coord_frame,
+                                   const torch::Tensor& site_z_per_m,
+                                   const torch::Tensor& rot_allo) {
+  torch::NoGradGuard no_grad;
+  const auto camera = xyz.flatten(2).to(torch::kFloat32);  // [B, 3, N]
+  const auto z = camera.select(1, 2);
   const auto held = (mask.flatten(1) > 0.5) & (z > 0);
-  const auto median = std::get<0>(
-      torch::where(held, z, torch::full_like(z, std::numeric_limits<float>::quiet_NaN()))
-          .nanmedian(1));
-  return torch::nan_to_num(median, 0.0);
+  const auto safe_z = torch::where(held, z, torch::ones_like(z));
+  const auto ray =
+      torch::stack({held_median(camera.select(1, 0) / safe_z, held),
+                    held_median(camera.select(1, 1) / safe_z, held), torch::ones({camera.size(0)})},
+                   1);
+  const auto r_ego = torch::bmm(view_rotation(ray), rot_allo.to(torch::kFloat32));
+  const auto frame = coord_frame.to(torch::kFloat32);
+  const auto object_m =
+      (frame.slice(1, 0, 3).unsqueeze(2) +
+       frame.slice(1, 3, 6).unsqueeze(2) * coords.flatten(2).to(torch::kFloat32)) /
+      1000.0;                                                                  // [B, 3, N]
+  const auto rotated_z = (r_ego.select(1, 2).unsqueeze(2) * object_m).sum(1);  // [B, N]
+  return held_median(z - site_z_per_m.to(torch::kFloat32).unsqueeze(1) * rotated_z, held);
 }
 
 void set_mask_maps(bool mask_raw, NetOutput* out) {
@@ -270,7 +317,22 @@ NetInput zero_input(const NetOptions& options, int batch) {
   input.xyz_out = torch::zeros({batch, 3, m, m});
   input.uv = torch::zeros({batch, 2, m, m});
   input.anchors = torch::zeros({batch, options.anchors, 3});
+  input.coord_frame = torch::cat({torch::zeros({batch, 3}), torch::ones({batch, 3})}, 1);
+  input.site_z_per_m = torch::ones({batch});
   return input;
+}
+
+NetInput input_to(const NetInput& input, const torch::Device& device) {
+  const auto move = [&](const torch::Tensor& t) { return t.defined() ? t.to(device) : t; };
+  NetInput moved;
+  moved.rgb = move(input.rgb);
+  moved.xyz_fuse = move(input.xyz_fuse);
+  moved.xyz_out = move(input.xyz_out);
+  moved.uv = move(input.uv);
+  moved.anchors = move(input.anchors);
+  moved.coord_frame = move(input.coord_frame);
+  moved.site_z_per_m = move(input.site_z_per_m);
+  return moved;
 }
 
 double forward_flops(RdpnNet& net) {

@@ -8,7 +8,8 @@
 //   pose predictor on [coordinates, argmax-anchor coordinates, region attention, UV, Cxyz64]
 //     (each by the switches; optionally times the predicted mask): three 3x3 stride-2 convs with
 //     GroupNorm, FCs, then 6 (allocentric 6D rotation) and 3 (SITE translation; its z optionally
-//     an offset from the input's visible depth, NetOptions::site_z_from_depth).
+//     an offset from the input's visible depth, NetOptions::site_z_from_depth, each pixel's depth
+//     optionally moved to the origin's by the head's rotation, NetOptions::site_z_rotated).
 #include <torch/torch.h>
 
 #include "train/model/net_options.h"
@@ -22,7 +23,14 @@ struct NetInput {
   torch::Tensor xyz_out;   // [B, 3, m, m] (Cxyz64)
   torch::Tensor uv;        // [B, 2, m, m]
   torch::Tensor anchors;   // [B, K, 3] normalised anchors of each sample's object (residual mode)
+  // What turns the normalised coordinates back into millimetres (object_table.h): per sample
+  // the object's bbox centre (columns 0-2) and per-axis scale (3-5), mm, object frame.
+  torch::Tensor coord_frame;   // [B, 6]
+  torch::Tensor site_z_per_m;  // [B] side / n: SITE z units per metre of depth (the crop's zoom)
 };
+
+/// `input` on `device` (undefined members stay undefined).
+NetInput input_to(const NetInput& input, const torch::Device& device);
 
 struct NetOutput {
   torch::Tensor mask_out;      // [B, 1, m, m] the mask channel as the decoder gives it
@@ -47,6 +55,21 @@ struct PoseMaps {
 /// crop with none. mask [B, 1, m, m], xyz [B, 3, m, m] -> [B] (float32, no gradient).
 torch::Tensor visible_depth_median(const torch::Tensor& mask, const torch::Tensor& xyz);
 
+/// The depth SITE's z starts from with NetOptions::site_z_rotated: per crop, the median over the
+/// same pixels as visible_depth_median of z(p) - site_z_per_m * (R_ego x(p))_z, each pixel's
+/// depth moved to the object origin's by the rotation: x(p) = (centre + scale * coords(p)) / 1000
+/// the pixel's object point in metres (coord_frame as NetInput's), R_ego = R_view(ray) rot_allo
+/// with the ray (median x/z, median y/z, 1) of the held pixels standing in for the origin's
+/// (pose_encoding.h's allocentric convention; off by the angle between the two rays, a few
+/// degrees at most for a crop's visible surface). With exact maps and rotation the result is the
+/// origin's SITE z up to that angle. mask [B, 1, m, m], xyz [B, 3, m, m] (SITE units: xyz_input
+/// zoom, metres), coords [B, 3, m, m] normalised object coordinates, coord_frame [B, 6],
+/// site_z_per_m [B], rot_allo [B, 3, 3] -> [B] (float32, no gradient; 0 for a crop with none).
+torch::Tensor rotated_depth_median(const torch::Tensor& mask, const torch::Tensor& xyz,
+                                   const torch::Tensor& coords, const torch::Tensor& coord_frame,
+                                   const torch::Tensor& site_z_per_m,
+                                   const torch::Tensor& rot_allo);
+
 /// Sets out->mask and out->mask_prob from out->mask_out as NetOptions::mask_raw says.
 void set_mask_maps(bool mask_raw, NetOutput* out);
 
@@ -69,6 +92,11 @@ class RdpnNetImpl : public torch::nn::Module {
   torch::Tensor fuse(const torch::Tensor& rgb_features, const torch::Tensor& xyz);
   torch::Tensor decode(const torch::Tensor& fused);
   torch::Tensor pose_input(const PoseMaps& maps, const NetInput& input) const;
+  /// [B, 3, m, m] coordinates of each pixel's most probable anchor (residual mode).
+  torch::Tensor argmax_anchor_coordinates(const PoseMaps& maps, const NetInput& input) const;
+  /// [B] the depth SITE's z is an offset from (NetOptions::site_z_from_depth).
+  torch::Tensor site_z_reference(const PoseMaps& maps, const NetInput& input,
+                                 const torch::Tensor& rot6d) const;
   void init_pose_head();
 
   NetOptions options_;

@@ -46,6 +46,12 @@ struct NetOptions {
   // (> 0.5) that have a depth, which with model.xyz_input zoom is in SITE's z units; the depth is
   // then read off the input, the head learns only the surface-to-origin offset.
   bool site_z_from_depth = false;
+  // With site_z_from_depth ("input_depth_rotated", the project's): each held pixel's depth is
+  // first moved to the object origin's depth by the head's own rotation and the pixel's object
+  // coordinates (rotated_depth_median in net.h), so the offset left to the head is what the
+  // rotation and the maps do not explain, instead of the whole view-dependent surface-to-origin
+  // offset.
+  bool site_z_rotated = false;
 
   int fuse_size() const { return input_size / 8; }
   int output_size() const { return input_size / 4; }

@@ -87,6 +87,12 @@ namespace {
 constexpr int kIntMax = std::numeric_limits<int>::max();
 constexpr int64_t kInt64Max = std::numeric_limits<int64_t>::max();
 
+// model.site_z's word for the two NetOptions switches.
+std::string site_z_name(const NetOptions& m) {
+  if (!m.site_z_from_depth) return "regressed";
+  return m.site_z_rotated ? "input_depth_rotated" : "input_depth";
+}
+
 void read_data(Section s, DataConfig& d) {
   s.get("splits", d.splits);
   s.get("models", d.models);
@@ -147,7 +153,10 @@ void read_model(Section s, TrainConfig& c) {
   s.get_choice("head_activation", "relu", "leaky_relu", m.head_relu);
   s.get_choice("head_init", "normal", "default", m.head_normal_init);
   s.get_choice("mask_output", "raw", "sigmoid", m.mask_raw);
-  s.get_choice("site_z", "input_depth", "regressed", m.site_z_from_depth);
+  std::string site_z = site_z_name(m);
+  s.get_choice("site_z", site_z, {"regressed", "input_depth", "input_depth_rotated"});
+  m.site_z_from_depth = site_z != "regressed";
+  m.site_z_rotated = site_z == "input_depth_rotated";
   s.get_choice("xyz_input", "zoom", "absolute", c.xyz_zoom);
   std::string residual_norm = to_string(c.residual_norm);
   s.get("residual_norm", residual_norm);
@@ -157,11 +166,10 @@ void read_model(Section s, TrainConfig& c) {
   m.validate(where);
   if (m.site_z_from_depth && !(c.xyz_zoom && c.xyz_scale_mm == 1000.0))
     throw_input_error(where, "model.site_z",
-                      "regressed, or input_depth with model.xyz_input: zoom and xyz_scale_mm: 1000 "
-                      "(the camera xyz map's z in SITE's z units)",
-                      "input_depth with xyz_input " +
-                          std::string(c.xyz_zoom ? "zoom" : "absolute") + " and xyz_scale_mm " +
-                          yaml::format_number(c.xyz_scale_mm));
+                      "regressed, or input_depth(_rotated) with model.xyz_input: zoom and "
+                      "xyz_scale_mm: 1000 (the camera xyz map's z in SITE's z units)",
+                      site_z + " with xyz_input " + std::string(c.xyz_zoom ? "zoom" : "absolute") +
+                          " and xyz_scale_mm " + yaml::format_number(c.xyz_scale_mm));
 }
 
 void read_loss(Section s, TrainConfig& c) {
@@ -334,7 +342,7 @@ std::string config_to_yaml(const TrainConfig& c) {
   e << YAML::Key << "head_activation" << YAML::Value << (m.head_relu ? "relu" : "leaky_relu");
   e << YAML::Key << "head_init" << YAML::Value << (m.head_normal_init ? "normal" : "default");
   e << YAML::Key << "mask_output" << YAML::Value << (m.mask_raw ? "raw" : "sigmoid");
-  e << YAML::Key << "site_z" << YAML::Value << (m.site_z_from_depth ? "input_depth" : "regressed");
+  e << YAML::Key << "site_z" << YAML::Value << site_z_name(m);
   e << YAML::Key << "xyz_input" << YAML::Value << (c.xyz_zoom ? "zoom" : "absolute");
   e << YAML::Key << "residual_norm" << YAML::Value << to_string(c.residual_norm);
   e << YAML::Key << "xyz_scale_mm" << YAML::Value << c.xyz_scale_mm;

@@ -12,8 +12,7 @@ Batch Batch::to(const torch::Device& device) const {
   const auto move = [&](const torch::Tensor& t) { return t.defined() ? t.to(device) : t; };
   Batch b;
   b.index = index;
-  b.input = {move(input.rgb), move(input.xyz_fuse), move(input.xyz_out), move(input.uv),
-             move(input.anchors)};
+  b.input = input_to(input, device);
   b.targets = {move(targets.mask),     move(targets.region), move(targets.coord),
                move(targets.rot_allo), move(targets.site),   move(targets.obj_row)};
   b.t_mm = move(t_mm);
@@ -46,7 +45,10 @@ NetInput collate_inputs(const std::vector<Sample>& samples, const ObjectTable& o
   input.xyz_fuse = stack_samples(samples, &Sample::xyz_fuse);
   input.xyz_out = stack_samples(samples, &Sample::xyz_out);
   input.uv = stack_samples(samples, &Sample::uv);
-  input.anchors = objects.anchors_norm.index_select(0, object_rows(samples));
+  const auto rows = object_rows(samples);
+  input.anchors = objects.anchors_norm.index_select(0, rows);
+  input.coord_frame = objects.coord_frame.index_select(0, rows);
+  input.site_z_per_m = stack_samples(samples, &Sample::box).select(1, 2) / input.rgb.size(-1);
   return input;
 }
 

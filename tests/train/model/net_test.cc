@@ -2,8 +2,10 @@
 // parameter counts and FLOPs, and save/load through an in-memory archive.
 #include <gtest/gtest.h>
 
+#include <Eigen/Geometry>
 #include <sstream>
 
+#include "train/data/pose_encoding.h"
 #include "train/model/net.h"
 
 namespace rdpn::train {
@@ -95,6 +97,101 @@ TEST(Net, VisibleDepthMedianReadsOnlyMaskedPixelsWithADepth) {
       << visible_depth_median(mask, xyz);
 }
 
+// One crop of rotated_depth_median's analytic scene: object points on the camera-facing half of
+// a 60 mm sphere around a point near the origin, seen at pose (r_ego, t_mm) through a crop whose
+// zoom gives site_z_per_m; every fifth pixel unmasked with a far depth, one masked hole.
+struct RotatedDepthCrop {
+  torch::Tensor mask, xyz, coords, rot_allo;
+  double site_z;  // the origin's SITE z: t_z (m) * site_z_per_m
+};
+
+RotatedDepthCrop rotated_depth_crop(const Eigen::Matrix3d& r_ego, const Eigen::Vector3d& t_mm,
+                                    double site_z_per_m, const Eigen::Vector3d& centre,
+                                    const Eigen::Vector3d& scale, int m, uint32_t seed) {
+  std::srand(seed);
+  const auto uniform = [] { return 2.0 * std::rand() / RAND_MAX - 1.0; };
+  RotatedDepthCrop crop;
+  crop.mask = torch::zeros({1, m, m});
+  crop.xyz = torch::zeros({3, m, m});
+  crop.coords = torch::zeros({3, m, m});
+  auto mask = crop.mask.accessor<float, 3>();
+  auto xyz = crop.xyz.accessor<float, 3>();
+  auto coords = crop.coords.accessor<float, 3>();
+  const Eigen::Vector3d core(8, -4, 6);
+  for (int i = 0; i < m * m; ++i) {
+    const int v = i / m, u = i % m;
+    Eigen::Vector3d dir(uniform(), uniform(), uniform());
+    dir.normalize();
+    if ((r_ego * dir).z() > 0) dir = -dir;  // the half that faces the camera
+    const Eigen::Vector3d x = core + 60.0 * dir;
+    const Eigen::Vector3d camera = (r_ego * x + t_mm) / 1000.0 * site_z_per_m;
+    const bool held = i % 5 != 0;
+    mask[0][v][u] = held ? 1.0f : 0.0f;
+    for (int c = 0; c < 3; ++c) {
+      xyz[c][v][u] = static_cast<float>(held ? camera[c] : 3.0 * camera[c]);
+      coords[c][v][u] = static_cast<float>((x[c] - centre[c]) / scale[c]);
+    }
+    if (i == 7) xyz[2][v][u] = 0.0f;  // a hole under the mask
+  }
+  crop.rot_allo = torch::zeros({3, 3});
+  const Eigen::Matrix3d allo = allocentric_from_egocentric(r_ego, t_mm);
+  for (int a = 0; a < 3; ++a)
+    for (int b = 0; b < 3; ++b) crop.rot_allo[a][b] = allo(a, b);
+  crop.site_z = t_mm.z() / 1000.0 * site_z_per_m;
+  return crop;
+}
+
+TEST(Net, RotatedDepthMedianIsTheOriginsDepthOnExactMaps) {
+  const Eigen::Vector3d centre(5, 0, 10), scale(120, 100, 80);
+  const int m = 16;
+  const std::vector<Eigen::Matrix3d> rotations{
+      Eigen::AngleAxisd(0.7, Eigen::Vector3d(1, 2, 3).normalized()).toRotationMatrix(),
+      Eigen::AngleAxisd(2.4, Eigen::Vector3d(-2, 1, 0.5).normalized()).toRotationMatrix()};
+  const std::vector<Eigen::Vector3d> translations{{40, -30, 850}, {-380, 240, 1000}};
+  const std::vector<double> per_m{1.6, 0.9};
+  std::vector<RotatedDepthCrop> crops;
+  for (int b = 0; b < 2; ++b)
+    crops.push_back(
+        rotated_depth_crop(rotations[b], translations[b], per_m[b], centre, scale, m, 17 + b));
+  const auto stack = [&](torch::Tensor RotatedDepthCrop::*member) {
+    return torch::stack({crops[0].*member, crops[1].*member});
+  };
+  const auto frame = torch::tensor({5.0f, 0.0f, 10.0f, 120.0f, 100.0f, 80.0f}).repeat({2, 1});
+  const auto site_z_per_m = torch::tensor({1.6f, 0.9f});
+  const auto mask = stack(&RotatedDepthCrop::mask), xyz = stack(&RotatedDepthCrop::xyz);
+  const auto coords = stack(&RotatedDepthCrop::coords);
+  const auto rot_allo = stack(&RotatedDepthCrop::rot_allo);
+  const auto rotated = rotated_depth_median(mask, xyz, coords, frame, site_z_per_m, rot_allo);
+  const auto visible = visible_depth_median(mask, xyz);
+  // The wrong conventions make it fail: the rotation transposed, and the egocentric rotation
+  // passed where the allocentric one belongs.
+  const auto transposed = rotated_depth_median(mask, xyz, coords, frame, site_z_per_m,
+                                               rot_allo.transpose(1, 2).contiguous());
+  auto r_ego = torch::zeros({2, 3, 3});
+  for (int b = 0; b < 2; ++b)
+    for (int i = 0; i < 3; ++i)
+      for (int j = 0; j < 3; ++j) r_ego[b][i][j] = rotations[b](i, j);
+  const auto egocentric = rotated_depth_median(mask, xyz, coords, frame, site_z_per_m, r_ego);
+  for (int b = 0; b < 2; ++b) {
+    // Errors in mm of depth: SITE z / site_z_per_m * 1000.
+    const auto mm = [&](const torch::Tensor& z) {
+      return (z[b].item<double>() - crops[b].site_z) / per_m[b] * 1000.0;
+    };
+    EXPECT_LT(std::abs(mm(rotated)), 0.5) << "crop " << b << ": " << mm(rotated) << " mm";
+    // The visible surface lies about 30 mm in front of the origin: the unrotated median is off.
+    EXPECT_GT(std::abs(mm(visible)), 15.0) << "crop " << b << ": " << mm(visible) << " mm";
+    EXPECT_GT(std::abs(mm(transposed)), 5.0) << "crop " << b << ": " << mm(transposed) << " mm";
+    // Crop 1 is 24 deg off the optical axis, where the allocentric conversion matters.
+    if (b == 1) {
+      EXPECT_GT(std::abs(mm(egocentric)), 1.5) << "crop " << b << ": " << mm(egocentric) << " mm";
+    }
+    std::printf(
+        "crop %d: depth error %.2f mm rotated, %.2f unrotated, %.2f transposed, %.2f "
+        "egocentric\n",
+        b, mm(rotated), mm(visible), mm(transposed), mm(egocentric));
+  }
+}
+
 TEST(Net, SiteZFromDepthAddsTheVisibleMedianToTheRegressedZAlone) {
   NetOptions o = NetOptions::preset("tiny");
   const int64_t m = o.output_size();
@@ -107,8 +204,11 @@ TEST(Net, SiteZFromDepthAddsTheVisibleMedianToTheRegressedZAlone) {
   maps.mask = (torch::rand({2, 1, m, m}) > 0.6).to(torch::kFloat32);
   maps.coordinates = torch::rand({2, 3, m, m});
   maps.region_prob = torch::softmax(torch::randn({2, o.anchors, m, m}), 1);
-  const auto predict = [&](bool from_depth) {
+  input.coord_frame.uniform_(10.0, 100.0);
+  input.site_z_per_m.uniform_(0.5, 2.0);
+  const auto predict = [&](bool from_depth, bool rotated = false) {
     o.site_z_from_depth = from_depth;
+    o.site_z_rotated = rotated;
     torch::manual_seed(11);  // the same weights for both
     RdpnNet net(o);
     net->eval();
@@ -124,6 +224,19 @@ TEST(Net, SiteZFromDepthAddsTheVisibleMedianToTheRegressedZAlone) {
   EXPECT_TRUE(
       torch::allclose(from_depth.site.select(1, 2), regressed.site.select(1, 2) + median, 0, 1e-6))
       << from_depth.site << regressed.site << median;
+  // input_depth_rotated: the median of the depths moved by the head's own rotation, read off the
+  // object coordinates of the argmax anchor plus the residual.
+  const NetOutput rotated = predict(true, true);
+  const auto index = maps.region_prob.argmax(1).view({2, m * m, 1}).expand({2, m * m, 3});
+  const auto anchor_xyz = input.anchors.gather(1, index).permute({0, 2, 1}).reshape({2, 3, m, m});
+  const auto rotated_median =
+      rotated_depth_median(maps.mask, input.xyz_out, anchor_xyz + maps.coordinates,
+                           input.coord_frame, input.site_z_per_m, rotation_from_6d(rotated.rot6d));
+  EXPECT_FALSE(torch::allclose(rotated_median, median, 0, 1e-3)) << rotated_median << median;
+  EXPECT_TRUE(torch::equal(rotated.rot6d, regressed.rot6d));
+  EXPECT_TRUE(torch::allclose(rotated.site.select(1, 2),
+                              regressed.site.select(1, 2) + rotated_median, 0, 1e-5))
+      << rotated.site << regressed.site << rotated_median;
 }
 
 TEST(Net, PresetSizes) {

@@ -322,6 +322,11 @@ TEST(Config, UnknownKeysAndBadValuesAreErrorsNamingTheKey) {
             std::string::npos);
   EXPECT_TRUE(parse_config("model: {site_z: input_depth, xyz_input: zoom}", "my.yaml")
                   .model.site_z_from_depth);
+  const TrainConfig rotated =
+      parse_config("model: {site_z: input_depth_rotated, xyz_input: zoom}", "my.yaml");
+  EXPECT_TRUE(rotated.model.site_z_from_depth && rotated.model.site_z_rotated);
+  EXPECT_NE(config_to_yaml(rotated).find("site_z: input_depth_rotated"), std::string::npos);
+  EXPECT_NE(message("model: {site_z: rotated}").find("found 'rotated'"), std::string::npos);
   EXPECT_NE(message("").find("no error"), std::string::npos);
   // --set overrides, and the resolved YAML parses back to the same configuration.
   const TrainConfig c = parse_config("model: {preset: paper}", "my.yaml",

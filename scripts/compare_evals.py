@@ -9,6 +9,13 @@ and the depth error of the estimates against SPLIT_DIR's scene_gt.json (median |
 of dz / z, the relative depth bias; images with one instance of the object only). Each evaluation
 after the first is compared with the first target by target at 0.1 d: the targets only the first
 passes / only this one passes, and the exact two-sided sign test on them.
+
+The offset column says how much of the view-dependent depth the estimates carry: with o the true
+offset of an instance's origin behind its visible surface (t_z minus the median of the split's
+depth image over its mask_visib, full resolution) and o' the same for the estimate's t_z, the
+least-squares line o' = a o + b (a = 1, b = 0: the offset fully explained; a < 1: shrunk towards
+the mean). Needs python3's cv2 (Debian's python3-opencv); without it the column says n/a (run it
+with /usr/bin/python3 where another python3 comes first).
 """
 import csv
 import glob
@@ -16,6 +23,11 @@ import json
 import os
 import statistics
 import sys
+
+try:
+    import cv2
+except ImportError:  # the offset column needs it
+    cv2 = None
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from ablation_table import sign_test  # noqa: E402
@@ -30,8 +42,36 @@ def targets(folder):
     return out
 
 
+def visible_median_depth(scene, im, gt_index):
+    """The median depth (mm) of the split's depth image over one instance's visible mask."""
+    cameras = json.load(open(os.path.join(scene, "scene_camera.json")))
+    depth = cv2.imread(os.path.join(scene, "depth", "%06d.png" % im), cv2.IMREAD_UNCHANGED)
+    mask = cv2.imread(os.path.join(scene, "mask_visib", "%06d_%06d.png" % (im, gt_index)),
+                      cv2.IMREAD_UNCHANGED)
+    if depth is None or mask is None:
+        return None
+    values = sorted(depth[(mask > 0) & (depth > 0)].tolist())
+    if not values:
+        return None
+    return values[(len(values) - 1) // 2] * cameras[str(im)].get("depth_scale", 1.0)
+
+
+def offset_line(pairs):
+    """Least-squares a, b of o' = a o + b over (o, o') pairs."""
+    if len(pairs) < 2 or cv2 is None:
+        return None
+    mean_o = statistics.mean(o for o, _ in pairs)
+    mean_e = statistics.mean(e for _, e in pairs)
+    var = sum((o - mean_o) ** 2 for o, _ in pairs)
+    if var == 0:
+        return None
+    a = sum((o - mean_o) * (e - mean_e) for o, e in pairs) / var
+    return a, mean_e - a * mean_o
+
+
 def depth_errors(folder, split, obj_id):
-    """dz (mm) and dz / z of the estimates of obj_id in images holding one instance of it."""
+    """dz (mm), dz / z and (true, estimated) offsets behind the visible surface (mm) of the
+    estimates of obj_id in images holding one instance of it."""
     results = glob.glob(os.path.join(folder, "*.csv"))
     results = [p for p in results if os.path.basename(p) != "targets.csv"]
     if len(results) != 1:
@@ -41,18 +81,21 @@ def depth_errors(folder, split, obj_id):
         for r in csv.DictReader(f):
             if r["obj_id"] == obj_id:
                 estimates[(int(r["scene_id"]), int(r["im_id"]))] = float(r["t"].split()[2])
-    dz, relative = [], []
+    dz, relative, offsets = [], [], []
     for scene in sorted(glob.glob(os.path.join(split, "[0-9]" * 6))):
         gt = json.load(open(os.path.join(scene, "scene_gt.json")))
         for im, instances in gt.items():
-            mine = [g for g in instances if str(g["obj_id"]) == obj_id]
+            mine = [i for i, g in enumerate(instances) if str(g["obj_id"]) == obj_id]
             key = (int(os.path.basename(scene)), int(im))
             if len(mine) != 1 or key not in estimates:
                 continue
-            z = mine[0]["cam_t_m2c"][2]
+            z = instances[mine[0]]["cam_t_m2c"][2]
             dz.append(estimates[key] - z)
             relative.append((estimates[key] - z) / z)
-    return dz, relative
+            surface = visible_median_depth(scene, int(im), mine[0]) if cv2 else None
+            if surface is not None:
+                offsets.append((z - surface, estimates[key] - surface))
+    return dz, relative, offsets
 
 
 def median(values):
@@ -73,8 +116,9 @@ def main():
             e["all"] = {(o,) + k: r for o in objects for k, r in e.get(o, {}).items()}
         objects.append("all")
     print("| obj | evaluation | targets | ADD(-S) 0.1 d | 5 deg 5 cm | median re (deg) | "
-          "median te (mm) | median abs dz (mm) | mean dz / z | only first / only this | p |")
-    print("|---|---|---|---|---|---|---|---|---|---|---|")
+          "median te (mm) | median abs dz (mm) | mean dz / z | offset o' = a o + b (mm) | "
+          "only first / only this | p |")
+    print("|---|---|---|---|---|---|---|---|---|---|---|---|")
     for obj_id in objects:
         first = evals[0][obj_id]
         was = {k: float(r["add_s_mm"]) < 0.1 * info[r["obj_id"]]["diameter"]
@@ -86,23 +130,28 @@ def main():
             passed = {k: float(r["add_s_mm"]) < 0.1 * info[r["obj_id"]]["diameter"]
                       for k, r in rows.items()}
             five = sum(float(r["re_deg"]) < 5 and float(r["te_mm"]) < 50 for r in rows.values())
-            dz, relative = [], []
+            dz, relative, offsets = [], [], []
             for o in (objects[:-1] if obj_id == "all" else [obj_id]):
-                d, rel = depth_errors(folder, split, o)
+                d, rel, off = depth_errors(folder, split, o)
                 dz += d
                 relative += rel
+                offsets += off
+            line = offset_line(offsets)
+            offset = "%.2f o %+.1f" % line if line else "n/a"
             compare = "-", "-"
             if folder != folders[0]:
                 only_first = sum(was[k] and not passed[k] for k in rows)
                 only_this = sum(passed[k] and not was[k] for k in rows)
                 compare = ("%d / %d" % (only_first, only_this),
                            "%.3g" % sign_test(only_first, only_this))
-            print("| %s | %s | %d | %.1f %% | %.1f %% | %.1f | %.1f | %.1f | %+.2f %% | %s | %s |" % (
+            print(("| %s | %s | %d | %.1f %% | %.1f %% | %.1f | %.1f | %.1f | %+.2f %% | %s "
+                   "| %s | %s |") % (
                 obj_id, folder.rstrip("/"), len(rows),
                 100.0 * sum(passed.values()) / len(rows), 100.0 * five / len(rows),
                 median(float(r["re_deg"]) for r in rows.values()),
                 median(float(r["te_mm"]) for r in rows.values()), median(abs(d) for d in dz),
-                100.0 * statistics.mean(relative) if relative else float("nan"), *compare))
+                100.0 * statistics.mean(relative) if relative else float("nan"), offset,
+                *compare))
 
 
 if __name__ == "__main__":

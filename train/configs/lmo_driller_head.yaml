@@ -1,9 +1,10 @@
-# The driller with the head phase (issue 18): 4000 head-phase steps of 32 samples on exact maps
-# at random rotations among the frame's other instances with the structured-light depth (731 s
-# on two idle cores), then 4200 end-to-end steps of 8 (about 45 minutes) in which the head also
-# keeps reading the batch's own corrupted exact maps (head.exact_weight): the hour of issue 18's
-# target in all. Camera xyz divided by the zoom ratio as the official loader does. Every 400th
-# checkpoint is kept for the accuracy curve (scripts/accuracy_lmo.sh curve).
+# The driller with the head phase (issue 18): 7000 head-phase steps of 32 samples on exact maps
+# at random rotations among the frame's other instances with the structured-light depth (677-824
+# s on two idle cores with head.render: sparse), then 4200 end-to-end steps of 8 (51-54 minutes)
+# in which the head also keeps reading the batch's own corrupted exact maps (head.exact_weight):
+# issue 18's hour, overrun by the machine (63.2 and 67.3 min measured, train/RESULTS.md run z).
+# Camera xyz divided by the zoom ratio as the official loader does. Every 400th checkpoint is
+# kept for the accuracy curve (scripts/accuracy_lmo.sh curve).
 # Otherwise as lmo_driller.yaml below:
 # Issue 7's one-object accuracy run: the LM-O driller (obj 8) alone, `cpu` preset (input 128,
 # ResNet-18, K = 32), trained from scratch on scenes of scenes/lmo_pbr.yaml rendered by
@@ -24,8 +25,11 @@ model:
   decoder_channels: 128
   decoder_conv_pairs: 2
   xyz_input: zoom
+  # SITE's z as an offset from the visible depth of the input (train/RESULTS.md, run z: the head
+  # 46.8 -> 50.5 % ADD(-S) 0.1 d at the hour's end, on exact maps 66.8 -> 85.8 %).
+  site_z: input_depth
 head:
-  steps: 4000
+  steps: 7000
   batch_size: 32
   lr: 1.0e-3
   exact_weight: 1

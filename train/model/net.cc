@@ -263,10 +263,10 @@ torch::Tensor rotated_depth_median(const torch::Tensor& mask, const torch::Tenso
   const auto z = camera.select(1, 2);
   const auto held = (mask.flatten(1) > 0.5) & (z > 0);
   const auto safe_z = torch::where(held, z, torch::ones_like(z));
-  const auto ray =
-      torch::stack({held_median(camera.select(1, 0) / safe_z, held),
-                    held_median(camera.select(1, 1) / safe_z, held), torch::ones({camera.size(0)})},
-                   1);
+  const auto ray = torch::stack({held_median(camera.select(1, 0) / safe_z, held),
+                                 held_median(camera.select(1, 1) / safe_z, held),
+                                 torch::ones({camera.size(0)}, camera.options())},
+                                1);
   const auto r_ego = torch::bmm(view_rotation(ray), rot_allo.to(torch::kFloat32));
   const auto frame = coord_frame.to(torch::kFloat32);
   const auto object_m =

@@ -245,6 +245,42 @@ TEST(HeadPhase, FrozenHeadStaysAsTheHeadPhaseLeftIt) {
   EXPECT_TRUE(changed);
 }
 
+// Stopped inside the head phase and resumed, a run logs the losses of an uninterrupted one, in
+// the head phase and after it (Fit.ResumeEqualsAnUninterruptedRun stops in the end-to-end part).
+TEST(HeadPhase, ResumeInsideTheHeadPhaseEqualsAnUninterruptedRun) {
+  const fs::path root = test::fresh_dir();
+  TrainConfig straight = test::tiny_config(root / "straight");
+  straight.head.steps = 6;
+  straight.head.batch_size = 4;
+  straight.run.steps = 2;
+  straight.run.checkpoint_every = 100;
+  straight.optim = OptimizerOptions{};  // Ranger: lookahead state crosses the resume
+  straight.optim.lr = 1e-3;
+  FitOptions o;
+  o.progress = false;
+  const FitResult full = fit(straight, o);
+  TrainConfig split = straight;
+  split.run.out = (root / "split").string();
+  o.stop_after = 3;
+  const FitResult first = fit(split, o);
+  EXPECT_EQ(first.last_step, 3);
+  o.stop_after = -1;
+  o.resume = true;
+  const FitResult second = fit(split, o);
+  EXPECT_EQ(second.first_step, 4);
+  ASSERT_EQ(full.total_losses.size(), 8u);
+  ASSERT_EQ(first.total_losses.size() + second.total_losses.size(), 8u);
+  // The losses move from step to step, so equal ones say the same steps were taken.
+  for (size_t i = 1; i < 8; ++i)
+    EXPECT_NE(full.total_losses[i], full.total_losses[i - 1]) << "step " << i + 1;
+  for (size_t i = 0; i < 8; ++i) {
+    const double resumed = i < first.total_losses.size()
+                               ? first.total_losses[i]
+                               : second.total_losses[i - first.total_losses.size()];
+    EXPECT_EQ(resumed, full.total_losses[i]) << "step " << i + 1;
+  }
+}
+
 // The head alone, trained for a short budget on exact maps of random rotations, reads the
 // rotation off exact maps of rotations it has not seen.
 // Measured on the tiny dataset of the built-in flying recipe: 12.7 deg after 1000 steps, 11.3

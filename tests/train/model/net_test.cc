@@ -3,6 +3,8 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Geometry>
+#include <cstdio>
+#include <random>
 #include <sstream>
 
 #include "train/data/pose_encoding.h"
@@ -108,8 +110,8 @@ struct RotatedDepthCrop {
 RotatedDepthCrop rotated_depth_crop(const Eigen::Matrix3d& r_ego, const Eigen::Vector3d& t_mm,
                                     double site_z_per_m, const Eigen::Vector3d& centre,
                                     const Eigen::Vector3d& scale, int m, uint32_t seed) {
-  std::srand(seed);
-  const auto uniform = [] { return 2.0 * std::rand() / RAND_MAX - 1.0; };
+  std::mt19937 rng(seed);
+  const auto uniform = [&rng] { return 2.0 * rng() / std::mt19937::max() - 1.0; };
   RotatedDepthCrop crop;
   crop.mask = torch::zeros({1, m, m});
   crop.xyz = torch::zeros({3, m, m});

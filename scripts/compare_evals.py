@@ -42,9 +42,9 @@ def targets(folder):
     return out
 
 
-def visible_median_depth(scene, im, gt_index):
-    """The median depth (mm) of the split's depth image over one instance's visible mask."""
-    cameras = json.load(open(os.path.join(scene, "scene_camera.json")))
+def visible_median_depth(scene, cameras, im, gt_index):
+    """The median depth (mm) of the split's depth image over one instance's visible mask;
+    cameras: the scene's scene_camera.json."""
     depth = cv2.imread(os.path.join(scene, "depth", "%06d.png" % im), cv2.IMREAD_UNCHANGED)
     mask = cv2.imread(os.path.join(scene, "mask_visib", "%06d_%06d.png" % (im, gt_index)),
                       cv2.IMREAD_UNCHANGED)
@@ -84,6 +84,7 @@ def depth_errors(folder, split, obj_id):
     dz, relative, offsets = [], [], []
     for scene in sorted(glob.glob(os.path.join(split, "[0-9]" * 6))):
         gt = json.load(open(os.path.join(scene, "scene_gt.json")))
+        cameras = json.load(open(os.path.join(scene, "scene_camera.json"))) if cv2 else None
         for im, instances in gt.items():
             mine = [i for i, g in enumerate(instances) if str(g["obj_id"]) == obj_id]
             key = (int(os.path.basename(scene)), int(im))
@@ -92,7 +93,7 @@ def depth_errors(folder, split, obj_id):
             z = instances[mine[0]]["cam_t_m2c"][2]
             dz.append(estimates[key] - z)
             relative.append((estimates[key] - z) / z)
-            surface = visible_median_depth(scene, int(im), mine[0]) if cv2 else None
+            surface = visible_median_depth(scene, cameras, int(im), mine[0]) if cv2 else None
             if surface is not None:
                 offsets.append((z - surface, estimates[key] - surface))
     return dz, relative, offsets

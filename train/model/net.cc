@@ -246,12 +246,17 @@ torch::Tensor held_median(const torch::Tensor& values, const torch::Tensor& held
   return torch::nan_to_num(std::get<0>(torch::where(held, values, nan).nanmedian(1)), 0.0);
 }
 
+// [B, N] the pixels both depth medians read: mask [B, 1, m, m] over 0.5, depth z [B, N] over 0.
+torch::Tensor held_pixels(const torch::Tensor& mask, const torch::Tensor& z) {
+  return (mask.flatten(1) > 0.5) & (z > 0);
+}
+
 }  // namespace
 
 torch::Tensor visible_depth_median(const torch::Tensor& mask, const torch::Tensor& xyz) {
   torch::NoGradGuard no_grad;
   const auto z = xyz.select(1, 2).flatten(1).to(torch::kFloat32);
-  return held_median(z, (mask.flatten(1) > 0.5) & (z > 0));
+  return held_median(z, held_pixels(mask, z));
 }
 
 torch::Tensor rotated_depth_median(const torch::Tensor& mask, const torch::Tensor& xyz,
@@ -261,7 +266,7 @@ torch::Tensor rotated_depth_median(const torch::Tensor& mask, const torch::Tenso
   torch::NoGradGuard no_grad;
   const auto camera = xyz.flatten(2).to(torch::kFloat32);  // [B, 3, N]
   const auto z = camera.select(1, 2);
-  const auto held = (mask.flatten(1) > 0.5) & (z > 0);
+  const auto held = held_pixels(mask, z);
   const auto safe_z = torch::where(held, z, torch::ones_like(z));
   const auto ray = torch::stack({held_median(camera.select(1, 0) / safe_z, held),
                                  held_median(camera.select(1, 1) / safe_z, held),

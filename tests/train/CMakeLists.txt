@@ -29,6 +29,7 @@ add_executable(rdpn_train_tests
   training/head_phase_test.cc
   training/losses_test.cc
   training/optimizer_test.cc
+  training/resumed_fit.cc
   training/trainer_test.cc
   test_data.cc
   ../render/test_shell.cc

@@ -193,10 +193,11 @@ torch::Tensor RdpnNetImpl::argmax_anchor_coordinates(const PoseMaps& maps,
   return input.anchors.gather(1, flat).permute({0, 2, 1}).reshape({b, 3, m, m});
 }
 
-torch::Tensor RdpnNetImpl::pose_input(const PoseMaps& maps, const NetInput& input) const {
+torch::Tensor RdpnNetImpl::pose_input(const PoseMaps& maps, const NetInput& input,
+                                      const torch::Tensor& anchor_coordinates) const {
   std::vector<torch::Tensor> parts{maps.coordinates};
   if (options_.residual) {
-    parts.push_back(argmax_anchor_coordinates(maps, input));
+    parts.push_back(anchor_coordinates);
     if (options_.region_attention) parts.push_back(maps.region_prob);
   }
   if (options_.correspondences != Correspondences::k3d3d) parts.push_back(input.uv);
@@ -207,7 +208,9 @@ torch::Tensor RdpnNetImpl::pose_input(const PoseMaps& maps, const NetInput& inpu
 }
 
 void RdpnNetImpl::predict_pose(const PoseMaps& maps, const NetInput& input, NetOutput* out) {
-  auto x = pose_input(maps, input);
+  const auto anchor_coordinates =
+      options_.residual ? argmax_anchor_coordinates(maps, input) : torch::Tensor();
+  auto x = pose_input(maps, input, anchor_coordinates);
   for (size_t i = 0; i < pose_convs_.size(); ++i) {
     x = pose_gns_[i](counted(pose_convs_[i], x));
     x = options_.head_relu ? torch::relu(x)
@@ -219,18 +222,19 @@ void RdpnNetImpl::predict_pose(const PoseMaps& maps, const NetInput& input, NetO
   out->rot6d = counted(fc_rot_, x);
   out->site = counted(fc_site_, x);
   if (options_.site_z_from_depth) {
-    const auto z = site_z_reference(maps, input, out->rot6d).to(out->site.dtype());
+    const auto z =
+        site_z_reference(maps, input, out->rot6d, anchor_coordinates).to(out->site.dtype());
     out->site =
         torch::cat({out->site.slice(1, 0, 2), out->site.slice(1, 2, 3) + z.unsqueeze(1)}, 1);
   }
 }
 
 torch::Tensor RdpnNetImpl::site_z_reference(const PoseMaps& maps, const NetInput& input,
-                                            const torch::Tensor& rot6d) const {
+                                            const torch::Tensor& rot6d,
+                                            const torch::Tensor& anchor_coordinates) const {
   if (!options_.site_z_rotated) return visible_depth_median(maps.mask, input.xyz_out);
   torch::NoGradGuard no_grad;
-  const auto coords = options_.residual ? argmax_anchor_coordinates(maps, input) + maps.coordinates
-                                        : maps.coordinates;
+  const auto coords = options_.residual ? anchor_coordinates + maps.coordinates : maps.coordinates;
   RDPN_CHECK(input.coord_frame.defined() && input.site_z_per_m.defined())
       << "model.site_z input_depth_rotated needs NetInput::coord_frame and site_z_per_m";
   return rotated_depth_median(maps.mask, input.xyz_out, coords, input.coord_frame,

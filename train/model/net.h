@@ -91,12 +91,16 @@ class RdpnNetImpl : public torch::nn::Module {
  private:
   torch::Tensor fuse(const torch::Tensor& rgb_features, const torch::Tensor& xyz);
   torch::Tensor decode(const torch::Tensor& fused);
-  torch::Tensor pose_input(const PoseMaps& maps, const NetInput& input) const;
+  /// [B, C, m, m] what the head's convolutions read; anchor_coordinates as below (residual mode).
+  torch::Tensor pose_input(const PoseMaps& maps, const NetInput& input,
+                           const torch::Tensor& anchor_coordinates) const;
   /// [B, 3, m, m] coordinates of each pixel's most probable anchor (residual mode).
   torch::Tensor argmax_anchor_coordinates(const PoseMaps& maps, const NetInput& input) const;
-  /// [B] the depth SITE's z is an offset from (NetOptions::site_z_from_depth).
+  /// [B] the depth SITE's z is an offset from (NetOptions::site_z_from_depth); anchor_coordinates
+  /// as argmax_anchor_coordinates gives them (residual mode; undefined otherwise).
   torch::Tensor site_z_reference(const PoseMaps& maps, const NetInput& input,
-                                 const torch::Tensor& rot6d) const;
+                                 const torch::Tensor& rot6d,
+                                 const torch::Tensor& anchor_coordinates) const;
   void init_pose_head();
 
   NetOptions options_;

@@ -8,6 +8,7 @@
 
 #include "render/util/error.h"
 #include "tests/train/test_data.h"
+#include "tests/train/training/resumed_fit.h"
 #include "train/data/pose_encoding.h"
 #include "train/metrics/pose_error.h"
 #include "train/training/checkpoint.h"
@@ -256,29 +257,10 @@ TEST(HeadPhase, ResumeInsideTheHeadPhaseEqualsAnUninterruptedRun) {
   straight.run.checkpoint_every = 100;
   straight.optim = OptimizerOptions{};  // Ranger: lookahead state crosses the resume
   straight.optim.lr = 1e-3;
-  FitOptions o;
-  o.progress = false;
-  const FitResult full = fit(straight, o);
-  TrainConfig split = straight;
-  split.run.out = (root / "split").string();
-  o.stop_after = 3;
-  const FitResult first = fit(split, o);
-  EXPECT_EQ(first.last_step, 3);
-  o.stop_after = -1;
-  o.resume = true;
-  const FitResult second = fit(split, o);
-  EXPECT_EQ(second.first_step, 4);
-  ASSERT_EQ(full.total_losses.size(), 8u);
-  ASSERT_EQ(first.total_losses.size() + second.total_losses.size(), 8u);
-  // The losses move from step to step, so equal ones say the same steps were taken.
-  for (size_t i = 1; i < 8; ++i)
-    EXPECT_NE(full.total_losses[i], full.total_losses[i - 1]) << "step " << i + 1;
-  for (size_t i = 0; i < 8; ++i) {
-    const double resumed = i < first.total_losses.size()
-                               ? first.total_losses[i]
-                               : second.total_losses[i - first.total_losses.size()];
-    EXPECT_EQ(resumed, full.total_losses[i]) << "step " << i + 1;
-  }
+  const test::ResumedFit fits =
+      test::fit_stopped_and_resumed(straight, (root / "split").string(), 3);
+  ASSERT_EQ(fits.straight.total_losses.size(), 8u);
+  test::expect_same_losses(fits);
 }
 
 // The head alone, trained for a short budget on exact maps of random rotations, reads the

@@ -12,6 +12,7 @@
 #include "render/util/random.h"
 #include "tests/render/test_shell.h"
 #include "tests/train/test_data.h"
+#include "tests/train/training/resumed_fit.h"
 #include "train/training/checkpoint.h"
 #include "train/training/config.h"
 #include "train/training/dataset.h"
@@ -227,27 +228,16 @@ TEST(Fit, ResumeEqualsAnUninterruptedRun) {
   straight.optim.lr = 1e-3;
   straight.schedule.warmup_steps = 2;
   straight.schedule.anneal_point = 0.5;
-  FitOptions options;
-  options.progress = false;
-  const FitResult full = fit(straight, options);
-
-  TrainConfig split = straight;
-  split.run.out = (root / "split").string();
-  options.stop_after = 4;    // checkpoint at 3 (interval) and at 4 (stop)
-  split.run.keep_every = 4;  // kept checkpoints change nothing of the run
-  const FitResult first = fit(split, options);
-  EXPECT_EQ(first.last_step, 4);
-  options.stop_after = -1;
-  options.resume = true;
-  split.run.loader_threads = 2;  // how the run executes may change
-  const FitResult second = fit(split, options);
-  EXPECT_EQ(second.first_step, 5);
-  ASSERT_EQ(full.total_losses.size(), 8u);
-  ASSERT_EQ(second.total_losses.size(), 4u);
-  for (int i = 0; i < 4; ++i) {
-    EXPECT_EQ(first.total_losses[i], full.total_losses[i]) << "step " << i + 1;
-    EXPECT_EQ(second.total_losses[i], full.total_losses[4 + i]) << "step " << i + 5;
-  }
+  test::CopyChanges changes;
+  // Kept checkpoints and loader threads change nothing of the run.
+  changes.copy = [](TrainConfig& split) { split.run.keep_every = 4; };
+  changes.before_resume = [](TrainConfig& split) { split.run.loader_threads = 2; };
+  // The stopped copy checkpoints at 3 (interval) and at 4 (stop).
+  const test::ResumedFit fits =
+      test::fit_stopped_and_resumed(straight, (root / "split").string(), 4, changes);
+  ASSERT_EQ(fits.straight.total_losses.size(), 8u);
+  ASSERT_EQ(fits.resumed.total_losses.size(), 4u);
+  test::expect_same_losses(fits);
   // train.keep_every kept the checkpoints of steps 4 and 8 (one from each invocation), and the
   // log's wall seconds go on counting across the resume.
   for (const int step : {4, 8}) {
@@ -271,11 +261,16 @@ TEST(Fit, ResumeEqualsAnUninterruptedRun) {
   }
   EXPECT_EQ(rows, 8);
   // Resuming with another training configuration is refused, naming the checkpoint.
-  TrainConfig other = split;
+  TrainConfig other = straight;
+  other.run.out = (root / "split").string();
+  other.run.keep_every = 4;
   other.model.anchors = 4;
   other.recompute_anchors = true;
+  FitOptions resume;
+  resume.progress = false;
+  resume.resume = true;
   try {
-    fit(other, options);
+    fit(other, resume);
     ADD_FAILURE() << "expected an error";
   } catch (const Error& e) {
     EXPECT_NE(std::string(e.what()).find("checkpoint.pt"), std::string::npos) << e.what();

@@ -3,13 +3,10 @@
 // (step, config, hashes, obj_ids, checksums: present or not, of the right type or another, any
 // text) and the model and optimiser state (the network's own, or tensors of the wrong shape,
 // type or name, or none). The archive is written with torch::serialize::OutputArchive, then read
-// by read_checkpoint_info and load_checkpoint with and without the optimiser into a network of
-// the smallest widths (every module of the real one; what is checked does not depend on the
-// sizes; on the "tiny" preset's 0.27 M parameters, each written once and read three times per
-// input, the target ran at 8 executions per second), as `rdpn-train eval` and a resumed `rdpn-train
-// fit` read it. It exercises the project's checks of a checkpoint's contents, which raw bytes
-// (fuzz_checkpoint) rarely reach through LibTorch's zip and TorchScript layers. Expected: the
-// checkpoint or rdpn::Error.
+// by read_checkpoint_info and load_checkpoint with and without the optimiser into a "tiny"
+// network, as `rdpn-train eval` and a resumed `rdpn-train fit` read it. It exercises the
+// project's checks of a checkpoint's contents, which raw bytes (fuzz_checkpoint) rarely reach
+// through LibTorch's zip and TorchScript layers. Expected: the checkpoint or rdpn::Error.
 #include <torch/torch.h>
 
 #include <fuzzer/FuzzedDataProvider.h>
@@ -44,19 +41,6 @@ c10::IValue fuzzed_value(FuzzedDataProvider& in, const std::string& expected) {
   }
 }
 
-// The tiny preset at the smallest widths.
-rdpn::train::NetOptions smallest_net() {
-  rdpn::train::NetOptions options = rdpn::train::NetOptions::preset("tiny");
-  options.backbone_width = 1;
-  options.fuse_rgb_channels = 2;
-  options.fuse_channels = {2};
-  options.decoder_channels = 2;
-  options.pose_channels = 2;
-  options.pose_groups = 1;
-  options.pose_fc = {2};
-  return options;
-}
-
 // A small tensor of the fuzzer's shape (0 to 3 dimensions of 0 to 3) and type.
 torch::Tensor fuzzed_tensor(FuzzedDataProvider& in) {
   std::vector<int64_t> sizes(in.ConsumeIntegralInRange(0, 3));
@@ -76,7 +60,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   static RdpnNet net = [] {
     torch::set_num_threads(1);
     torch::manual_seed(1);
-    return RdpnNet(smallest_net());
+    return RdpnNet(rdpn::train::NetOptions::preset("tiny"));
   }();
   static Optimizer optimizer(net->parameters(), rdpn::train::OptimizerOptions{});
   // The network's state as first built: every load below starts from it, so that "the network's

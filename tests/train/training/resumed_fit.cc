@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <vector>
+
 namespace rdpn::train::test {
 
 ResumedFit fit_stopped_and_resumed(const TrainConfig& config, const std::string& split_out,

@@ -3,6 +3,7 @@
 // a few steps and resumed, and the check that the two logged the same loss at every step.
 #include <cstdint>
 #include <functional>
+#include <string>
 
 #include "train/training/config.h"
 #include "train/training/trainer.h"

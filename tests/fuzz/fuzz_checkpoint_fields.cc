@@ -3,15 +3,18 @@
 // (step, config, hashes, obj_ids, checksums: present or not, of the right type or another, any
 // text) and the model and optimiser state (the network's own, or tensors of the wrong shape,
 // type or name, or none). The archive is written with torch::serialize::OutputArchive, then read
-// by read_checkpoint_info and load_checkpoint with and without the optimiser into a "tiny"
-// network, as `rdpn-train eval` and a resumed `rdpn-train fit` read it. It exercises the
-// project's checks of a checkpoint's contents, which raw bytes (fuzz_checkpoint) rarely reach
-// through LibTorch's zip and TorchScript layers. Expected: the checkpoint or rdpn::Error.
+// once, by the reader the fuzzer's first byte picks: read_checkpoint_info, or load_checkpoint
+// without or with the optimiser into a "tiny" network, as `rdpn-train eval` and a resumed
+// `rdpn-train fit` read it. It exercises the project's checks of a checkpoint's contents, which
+// raw bytes (fuzz_checkpoint) rarely reach through LibTorch's zip and TorchScript layers.
+// Expected: the checkpoint or rdpn::Error. One archive written and one read per input: LibTorch's
+// archives, not the checks, are the cost of an input (tests/fuzz/README.md).
 #include <torch/torch.h>
 
 #include <fuzzer/FuzzedDataProvider.h>
 
 #include <string>
+#include <vector>
 
 #include "tests/fuzz/fuzz_common.h"
 #include "train/model/net.h"
@@ -49,6 +52,33 @@ torch::Tensor fuzzed_tensor(FuzzedDataProvider& in) {
   return torch::full(sizes, in.ConsumeIntegralInRange(-3, 3), torch::TensorOptions(type));
 }
 
+// The network's tensors (parameters, then buffers) as first built, and a way back to them: every
+// input starts from them, so that "the network's own tensors" and their checksum stay valid
+// whatever an earlier input loaded. Copying them back costs a fraction of reading an archive.
+class InitialState {
+ public:
+  explicit InitialState(RdpnNet& net) : net_(net) {
+    for (const auto& tensor : tensors()) saved_.push_back(tensor.detach().clone());
+  }
+  void restore() {
+    torch::NoGradGuard no_grad;
+    const auto current = tensors();
+    for (size_t i = 0; i < current.size(); ++i) current[i].copy_(saved_[i]);
+  }
+
+ private:
+  std::vector<torch::Tensor> tensors() const {
+    std::vector<torch::Tensor> all = net_->parameters();
+    for (const auto& buffer : net_->buffers()) all.push_back(buffer);
+    return all;
+  }
+  RdpnNet& net_;
+  std::vector<torch::Tensor> saved_;
+};
+
+// Which reader one input goes to.
+enum class Reader { kInfo, kModel, kModelAndOptimizer };
+
 void write_entry(torch::serialize::OutputArchive& archive, FuzzedDataProvider& in,
                  const std::string& key, const std::string& expected) {
   if (in.ConsumeIntegralInRange(0, 7) != 0) archive.write(key, fuzzed_value(in, expected));
@@ -63,25 +93,12 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     return RdpnNet(rdpn::train::NetOptions::preset("tiny"));
   }();
   static Optimizer optimizer(net->parameters(), rdpn::train::OptimizerOptions{});
-  // The network's state as first built: every load below starts from it, so that "the network's
-  // own tensors" and their checksum stay valid whatever an earlier input loaded.
-  static const std::string initial = [] {
-    torch::serialize::OutputArchive archive;
-    net->save(archive);
-    std::ostringstream bytes;
-    archive.save_to(bytes);
-    return bytes.str();
-  }();
+  static InitialState initial(net);
   static const std::string model_checksum = std::to_string(rdpn::train::module_checksum(*net));
   static const std::string optimizer_checksum = std::to_string(optimizer.checksum());
-  {
-    std::istringstream bytes(initial);
-    torch::serialize::InputArchive archive;
-    archive.load_from(bytes);
-    net->load(archive);
-  }
 
   FuzzedDataProvider in(data, size);
+  const auto reader = static_cast<Reader>(in.ConsumeIntegralInRange(0, 2));
   torch::serialize::OutputArchive archive;
   write_entry(archive, in, "step", "7");
   write_entry(archive, in, "config", "train:\n  steps: 7\n");
@@ -126,13 +143,21 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     default:
       break;
   }
-  std::ostringstream bytes;
-  archive.save_to(bytes);
-  const std::string text = bytes.str();
-  const auto file = rdpn::fuzz::write_input(
-      "checkpoint.pt", reinterpret_cast<const uint8_t*>(text.data()), text.size());
-  rdpn::fuzz::expect_ok_or_error([&] { rdpn::train::read_checkpoint_info(file); });
-  rdpn::fuzz::expect_ok_or_error([&] { rdpn::train::load_checkpoint(file, net, nullptr); });
-  rdpn::fuzz::expect_ok_or_error([&] { rdpn::train::load_checkpoint(file, net, &optimizer); });
+  // Straight to the file: through a string stream, the archive's bytes were copied three times.
+  const auto file = rdpn::fuzz::scratch_dir() / "checkpoint.pt";
+  archive.save_to(file.string());
+  switch (reader) {
+    case Reader::kInfo:
+      rdpn::fuzz::expect_ok_or_error([&] { rdpn::train::read_checkpoint_info(file); });
+      break;
+    case Reader::kModel:
+      rdpn::fuzz::expect_ok_or_error([&] { rdpn::train::load_checkpoint(file, net, nullptr); });
+      initial.restore();
+      break;
+    case Reader::kModelAndOptimizer:
+      rdpn::fuzz::expect_ok_or_error([&] { rdpn::train::load_checkpoint(file, net, &optimizer); });
+      initial.restore();
+      break;
+  }
   return 0;
 }

@@ -3,7 +3,7 @@
 // (step, config, hashes, obj_ids, checksums: present or not, of the right type or another, any
 // text) and the model and optimiser state (the network's own, or tensors of the wrong shape,
 // type or name, or none). The archive is written with torch::serialize::OutputArchive, then read
-// once, by the reader the fuzzer's first byte picks: read_checkpoint_info, or load_checkpoint
+// once, by the reader the fuzzer's bytes pick: read_checkpoint_info, or load_checkpoint
 // without or with the optimiser into a "tiny" network, as `rdpn-train eval` and a resumed
 // `rdpn-train fit` read it. It exercises the project's checks of a checkpoint's contents, which
 // raw bytes (fuzz_checkpoint) rarely reach through LibTorch's zip and TorchScript layers.

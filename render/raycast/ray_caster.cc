@@ -86,7 +86,10 @@ int RayCaster::mesh_count() const {
 int RayCaster::add_mesh(const TriangleMesh& mesh) {
   RDPN_CHECK(!mesh.vertices_mm.empty() && !mesh.faces.empty()) << "empty mesh";
   RTCScene scene = rtcNewScene(impl_->device);
-  rtcSetSceneBuildQuality(scene, RTC_BUILD_QUALITY_HIGH);
+  // Medium (binned SAH, no spatial splits): measured, the same rays per second as high quality
+  // in the label pass and the PBR renderer on the LM-O models, for a fifth of the build (35
+  // against 182 ms for the 8 models on two cores: scripts/BENCHMARKS.md), which every run pays.
+  rtcSetSceneBuildQuality(scene, RTC_BUILD_QUALITY_MEDIUM);
   RTCGeometry geometry = rtcNewGeometry(impl_->device, RTC_GEOMETRY_TYPE_TRIANGLE);
   // rtcSetNewGeometryBuffer pads the buffer itself, as Embree's SSE loads need.
   auto* vertices = static_cast<float*>(rtcSetNewGeometryBuffer(geometry, RTC_BUFFER_TYPE_VERTEX, 0,

@@ -16,7 +16,11 @@ data:
   models: ../shared/data/lmo/models
   obj_ids: [8]
   visib_fract_min: 0.1
-  cache_frames: 64
+  # Every frame of the 40 training scenes (1000 x 7.1 MB decoded: about 8 GB of memory): the
+  # end-to-end steps then decode no PNG or EXR after the first epoch, 1.22x the samples per
+  # second of 64 frames on two cores with the same losses (scripts/bench_frame_cache.sh). Lower
+  # it on a machine with less memory; results do not depend on it.
+  cache_frames: 1000
 model:
   preset: cpu
   # The cpu preset's decoder (256 channels, three pairs of 3x3 convs at 32 x 32) is 86 % of its

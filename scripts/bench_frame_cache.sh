@@ -11,6 +11,7 @@
 # Needs the config's split (for the LM-O driller: scripts/accuracy_lmo.sh render).
 set -euo pipefail
 cd "$(dirname "$0")/.."
+source scripts/alternate_rounds.sh
 BUILD_DIR="${RDPN_BUILD_DIR:-build}"
 if [[ -z "${RDPN_NO_SETUP:-}" ]]; then bash scripts/setup.sh >/dev/null; fi
 CONFIG="${1:-train/configs/lmo_driller_head.yaml}"
@@ -21,7 +22,7 @@ SKIP="${SKIP:-150}"
 OUT="$(mktemp -d)"
 trap 'rm -rf "$OUT"' EXIT
 
-# run CACHE ROUND: STEPS end-to-end steps; prints "samples/s peak-RSS-MB".
+# run CACHE ROUND: STEPS end-to-end steps; prints their samples/s and the run's peak RSS.
 run() {
   local dir="$OUT/$1_$2"
   /usr/bin/time -f "%M" -o "$dir.rss" "$BUILD_DIR/train/rdpn-train" fit --config "$CONFIG" \
@@ -30,24 +31,9 @@ run() {
   awk -F, -v skip="$SKIP" -v rss="$(cat "$dir.rss")" \
     'NR == 1 { for (i = 1; i <= NF; ++i) col[$i] = i; next }
     $col["step"] > skip { s += $col["samples_per_s"]; n++ }
-    END { if (n == 0) exit 1; printf "%.2f %.0f\n", s / n, rss / 1024 }' "$dir/log.csv"
+    END { if (n == 0) exit 1; printf "%.2f peak RSS %.0f MB\n", s / n, rss / 1024 }' "$dir/log.csv"
 }
 
 echo "end-to-end steps of $CONFIG, $STEPS per run (rows after step $SKIP), $(nproc) cores, load: $(uptime | sed 's/.*load average: //')"
-declare -A total
-for round in $(seq 1 "$ROUNDS"); do
-  for cache in "${CACHES[@]}"; do
-    read -r rate rss < <(run "$cache" "$round")
-    printf '  round %d  data.cache_frames=%-5s  %6.2f samples/s  peak RSS %5d MB\n' \
-      "$round" "$cache" "$rate" "$rss"
-    total[$cache]=$(awk -v a="${total[$cache]:-0}" -v b="$rate" 'BEGIN { print a + b }')
-  done
-done
-base="${CACHES[0]}"
-line="mean:"
-for cache in "${CACHES[@]}"; do
-  line+=$(awk -v c="$cache" -v t="${total[$cache]}" -v b="${total[$base]}" -v r="$ROUNDS" -v base="$base" \
-    'BEGIN { printf " cache %s %.2f samples/s (%.2fx cache %s);", c, t / r, t / b, base }')
-done
-echo "${line%;}"
+alternate_rounds "$ROUNDS" data.cache_frames run "${CACHES[@]}"
 echo "load after: $(uptime | sed 's/.*load average: //')"

@@ -10,6 +10,7 @@
 # Needs the config's split (for the LM-O driller: scripts/accuracy_lmo.sh render).
 set -euo pipefail
 cd "$(dirname "$0")/.."
+source scripts/alternate_rounds.sh
 BUILD_DIR="${RDPN_BUILD_DIR:-build}"
 if [[ -z "${RDPN_NO_SETUP:-}" ]]; then bash scripts/setup.sh >/dev/null; fi
 CONFIG="${1:-train/configs/lmo_driller_head.yaml}"
@@ -21,7 +22,8 @@ LOG_SKIP="${LOG_SKIP:-5}"
 OUT="$(mktemp -d)"
 trap 'rm -rf "$OUT"' EXIT
 
-# run MODE ROUND: one head phase of STEPS steps; prints "samples/s wait-share".
+# run MODE ROUND: one head phase of STEPS steps; prints its samples/s and the share of step time
+# waiting for data.
 run() {
   local dir="$OUT/$1_$2"
   "$BUILD_DIR/train/rdpn-train" fit --config "$CONFIG" --out "$dir" \
@@ -29,24 +31,10 @@ run() {
     --set "train.log_every=$LOG_EVERY" --set "train.checkpoint_every=100000" >/dev/null 2>&1
   awk -F, -v skip="$LOG_SKIP" 'NR == 1 { for (i = 1; i <= NF; ++i) col[$i] = i; next }
     NR - 1 > skip { s += $col["samples_per_s"]; w += $col["data_wait_share"]; n++ }
-    END { if (n == 0) exit 1; printf "%.1f %.3f\n", s / n, w / n }' "$dir/log.csv"
+    END { if (n == 0) exit 1
+      printf "%.2f (%.0f %% of step time waiting for data)\n", s / n, 100 * w / n }' "$dir/log.csv"
 }
 
 echo "head phase of $CONFIG, $STEPS steps per run, $(nproc) cores, load: $(uptime | sed 's/.*load average: //')"
-declare -A total
-for round in $(seq 1 "$ROUNDS"); do
-  for mode in "${MODES[@]}"; do
-    read -r rate wait < <(run "$mode" "$round")
-    printf '  round %d  head.render=%-6s  %7.1f samples/s  (%.0f %% of step time waiting for data)\n' \
-      "$round" "$mode" "$rate" "$(awk -v w="$wait" 'BEGIN { print 100 * w }')"
-    total[$mode]=$(awk -v a="${total[$mode]:-0}" -v b="$rate" 'BEGIN { print a + b }')
-  done
-done
-base="${MODES[0]}"
-line="mean:"
-for mode in "${MODES[@]}"; do
-  line+=$(awk -v m="$mode" -v t="${total[$mode]}" -v b="${total[$base]}" -v r="$ROUNDS" -v base="$base" \
-    'BEGIN { printf " %s %.1f samples/s (%.2fx %s);", m, t / r, t / b, base }')
-done
-echo "${line%;}"
+alternate_rounds "$ROUNDS" head.render run "${MODES[@]}"
 echo "load after: $(uptime | sed 's/.*load average: //')"

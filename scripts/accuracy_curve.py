@@ -6,7 +6,8 @@ usage: accuracy_curve.py OUT RUN OBJ_ID [POSE ...]
 For each kept checkpoint OUT/runs/RUN/checkpoint-STEP.pt (train.keep_every) whose evaluations
 OUT/eval/RUN_curve<STEP>_<POSE>/metrics.json exist (scripts/accuracy_lmo.sh curve writes them), one
 row: the step, the training wall minutes at that step (log.csv's wall_s), and per POSE (default
-head) ADD(-S) 0.1 d, 5 deg 5 cm and the median rotation / translation errors of object OBJ_ID.
+head; the folder suffix: head, lsf, fit, head_icp, fit_icp) ADD(-S) 0.1 d, 5 deg 5 cm and the
+median rotation / translation errors of object OBJ_ID.
 """
 import csv
 import json

@@ -12,8 +12,11 @@
 #                                       with the head's pose refined by ICP (eval/NAME_head_icp)
 #   scripts/accuracy_lmo.sh curve       accuracy against training minutes of run RUN: every kept
 #                                       checkpoint-STEP.pt (train.keep_every) from CURVE_FROM on
-#                                       evaluated with each pose of CURVE_POSES ("head lsf"):
-#                                       eval/RUN_curve<STEP>_<pose>, table eval/RUN_curve.md
+#                                       whose STEP is a multiple of CURVE_EVERY (default 1)
+#                                       evaluated with each pose of CURVE_POSES ("head lsf";
+#                                       also fit, and head_icp / fit_icp for that pose refined
+#                                       by ICP): eval/RUN_curve<STEP>_<pose>, table
+#                                       eval/RUN_curve.md
 #   scripts/accuracy_lmo.sh baseline    the trivial baseline (box centre at the median depth,
 #                                       mean training rotation) on the same test frames
 #   scripts/accuracy_lmo.sh ablations   the paper's ablations on the driller setting, each with
@@ -103,12 +106,16 @@ case "${1:-}" in
     for checkpoint in "$OUT/runs/$name"/checkpoint-*.pt; do
       step="${checkpoint##*checkpoint-}"
       step="${step%.pt}"
-      [ "$step" -ge "${CURVE_FROM:-0}" ] || continue
+      [ "$step" -ge "${CURVE_FROM:-0}" ] && [ $((step % ${CURVE_EVERY:-1})) -eq 0 ] || continue
       for pose in $poses; do
         folder="$OUT/eval/${name}_curve${step}_$pose"
         [ -f "$folder/metrics.json" ] && continue
+        case "$pose" in  # head_icp, fit_icp: that pose refined by ICP
+          *_icp) flags=(--pose "${pose%_icp}" --icp) ;;
+          *) flags=(--pose "$pose") ;;
+        esac
         "$TRAIN" eval --checkpoint "$checkpoint" --dataset "$OUT" --split test_pbr \
-          --models "$MODELS" --out "$folder" --threads "$THREADS" --quiet --pose "$pose" \
+          --models "$MODELS" --out "$folder" --threads "$THREADS" --quiet "${flags[@]}" \
           ${EVAL_EXTRA:-}
       done
     done

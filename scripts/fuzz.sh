@@ -8,7 +8,8 @@
 # build-fuzz/fuzz-artifacts/ (add it to the target's corpus once fixed).
 #   scripts/fuzz.sh [SECONDS] [TARGET ...]   SECONDS per target (default 60); TARGETs: ply,
 #                                             png, ... (default: every tests/fuzz/fuzz_*.cc but
-#                                             NOT_BY_DEFAULT below)
+#                                             NOT_BY_DEFAULT below); only the TARGETs
+#                                             named are built
 #   RDPN_FUZZ_BUILD_DIR   build folder (default: build-fuzz)
 #   RDPN_JOBS             parallel compile jobs (default: number of cores)
 #   RDPN_FUZZ_RSS_MB      memory limit of a target, MB (default 2048)
@@ -29,7 +30,6 @@ bash scripts/install_packages.sh fuzz "${PACKAGES[@]}"
 # RelWithDebInfo with -O2 and no NDEBUG: assert() and Eigen's checks stay on.
 cmake -S . -B "$BUILD_DIR" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_COMPILER=clang++ \
   -DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O2 -DRDPN_BUILD_FUZZERS=ON -DRDPN_BUILD_TESTS=OFF >/dev/null
-cmake --build "$BUILD_DIR" -j "$JOBS" --target rdpn_fuzzers
 
 # Left out unless named: targets whose known findings are in a system library the project cannot
 # fix (tests/fuzz/known_crashes/, tests/fuzz/README.md). checkpoint: LibTorch 1.13's TorchScript
@@ -47,6 +47,18 @@ else
     targets+=("$name")
   done
   echo "fuzz: not run unless named (known system-library crashes): ${NOT_BY_DEFAULT[*]}"
+fi
+# Only the named targets are built when targets are named (the render-only ones need no LibTorch).
+if [ $# -gt 0 ]; then
+  for target in "${targets[@]}"; do
+    if [ ! -f "tests/fuzz/fuzz_$target.cc" ]; then
+      echo "fuzz: no target $target (tests/fuzz/fuzz_$target.cc)" >&2
+      exit 2
+    fi
+  done
+  cmake --build "$BUILD_DIR" -j "$JOBS" --target $(printf 'fuzz_%s ' "${targets[@]}")
+else
+  cmake --build "$BUILD_DIR" -j "$JOBS" --target rdpn_fuzzers
 fi
 
 # The largest input tried, per target: 64 KB for binary formats, 16 KB for text ones (the seeds

@@ -1,8 +1,9 @@
 # The driller with the head phase (issue 18): 7000 head-phase steps of 32 samples on exact maps
 # at random rotations among the frame's other instances with the structured-light depth (677-824
-# s on two idle cores with head.render: sparse), then 4200 end-to-end steps of 8 (51-54 minutes)
-# in which the head also keeps reading the batch's own corrupted exact maps (head.exact_weight):
-# issue 18's hour, overrun by the machine (63.2 and 67.3 min measured, train/RESULTS.md run z).
+# s on two idle cores with head.render: sparse), then 4200 end-to-end steps of 8 in which the
+# head also keeps reading the batch's own corrupted exact maps (head.exact_weight): issue 18's
+# hour, 53.0 minutes in all on two idle cores with every frame cached (train/RESULTS.md run
+# c1000; 63.2 and 67.3 min before the cache; 4800 steps gave the head no more: run c4800).
 # Camera xyz divided by the zoom ratio as the official loader does. Every 400th checkpoint is
 # kept for the accuracy curve (scripts/accuracy_lmo.sh curve).
 # Otherwise as lmo_driller.yaml below:

@@ -35,8 +35,16 @@ cmake -S . -B "$BUILD_DIR" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_COMPILE
 # fix (tests/fuzz/known_crashes/, tests/fuzz/README.md). checkpoint: LibTorch 1.13's TorchScript
 # importer crashes (SEGV) on crafted code/ entries of an archive.
 NOT_BY_DEFAULT=(checkpoint)
+# Only the named targets are built when targets are named (the render-only ones need no LibTorch).
 if [ $# -gt 0 ]; then
   targets=("$@")
+  for target in "${targets[@]}"; do
+    if [ ! -f "tests/fuzz/fuzz_$target.cc" ]; then
+      echo "fuzz: no target $target (tests/fuzz/fuzz_$target.cc)" >&2
+      exit 2
+    fi
+  done
+  cmake --build "$BUILD_DIR" -j "$JOBS" --target $(printf 'fuzz_%s ' "${targets[@]}")
 else
   targets=()
   for source in tests/fuzz/fuzz_*.cc; do
@@ -47,17 +55,6 @@ else
     targets+=("$name")
   done
   echo "fuzz: not run unless named (known system-library crashes): ${NOT_BY_DEFAULT[*]}"
-fi
-# Only the named targets are built when targets are named (the render-only ones need no LibTorch).
-if [ $# -gt 0 ]; then
-  for target in "${targets[@]}"; do
-    if [ ! -f "tests/fuzz/fuzz_$target.cc" ]; then
-      echo "fuzz: no target $target (tests/fuzz/fuzz_$target.cc)" >&2
-      exit 2
-    fi
-  done
-  cmake --build "$BUILD_DIR" -j "$JOBS" --target $(printf 'fuzz_%s ' "${targets[@]}")
-else
   cmake --build "$BUILD_DIR" -j "$JOBS" --target rdpn_fuzzers
 fi
 

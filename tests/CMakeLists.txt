@@ -17,6 +17,7 @@ add_executable(rdpn_render_tests
   render/io/bop_io_test.cc
   render/io/codec/png_deflate_test.cc
   render/io/codec/run_deflate_test.cc
+  render/io/exr_header_check_test.cc
   render/io/image_io_test.cc
   render/io/label_file_test.cc
   render/models/mesh_import_test.cc

@@ -13,8 +13,12 @@ namespace rdpn {
 /// header's pixels (its data window times its channels' bytes per pixel) are more than 1032
 /// times the file's length (the most that deflate, hence ZIP, ZIPS or RLE, expands; other
 /// compressions are not checked): OpenEXR and the label reader would allocate them first.
-/// Anything else it cannot parse (not an OpenEXR file, a name without its terminator) is left to
-/// OpenEXR to report.
+/// Throws too where OpenEXR 3.1 would read an attribute to another length than its declared size
+/// (a fixed-size type declared at another size, a channel list or string vector that does not end
+/// at its size, a preview whose pixels do not fill it, a name longer than the version allows) and
+/// so read every later attribute out of step with this walk, its size taken from other bytes.
+/// Anything else it cannot parse (not an OpenEXR file, a file that ends inside its header) is
+/// left to OpenEXR to report.
 void check_exr_attribute_sizes(const std::filesystem::path& file);
 
 }  // namespace rdpn

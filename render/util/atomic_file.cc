@@ -20,25 +20,26 @@ fs::path temporary_path_for(const fs::path& target) {
 
 namespace {
 
-// Makes `temporary` a new empty regular file of ours: whatever stands under that name (a file a
-// killed process of the same pid left, or a link planted in a shared folder) is unlinked, never
-// followed, and the file is created exclusively.
-void create_exclusively(const fs::path& temporary, const fs::path& target) {
+// Makes `temporary` a new empty regular file of ours and returns it open for writing (the caller
+// closes it): whatever stands under that name (a file a killed process of the same pid left, or a
+// link planted in a shared folder) is unlinked, never followed, and the file is created
+// exclusively.
+int create_exclusively(const fs::path& temporary, const fs::path& target) {
   if (::unlink(temporary.c_str()) != 0 && errno != ENOENT) {
     throw_input_error(target.string(), "", "a writable folder", std::strerror(errno));
   }
   const int fd =
       ::open(temporary.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_NOFOLLOW | O_CLOEXEC, 0666);
   if (fd < 0) throw_input_error(target.string(), "", "a writable file", std::strerror(errno));
-  ::close(fd);
+  return fd;
 }
 
-}  // namespace
-
-void write_atomic_with(const fs::path& target, const std::function<void(const fs::path&)>& write) {
+// Runs `write(temporary)`, which must leave `target`'s temporary file complete and closed, then
+// renames it over `target`; on any error the temporary file is removed and the error rethrown.
+template <typename Write>
+void commit_through_temporary(const fs::path& target, Write&& write) {
   const fs::path temporary = temporary_path_for(target);
   try {
-    create_exclusively(temporary, target);
     write(temporary);
     std::error_code error;
     fs::rename(temporary, target, error);
@@ -50,13 +51,22 @@ void write_atomic_with(const fs::path& target, const std::function<void(const fs
   }
 }
 
+}  // namespace
+
+void write_atomic_with(const fs::path& target, const std::function<void(const fs::path&)>& write) {
+  commit_through_temporary(target, [&](const fs::path& temporary) {
+    ::close(create_exclusively(temporary, target));
+    write(temporary);
+  });
+}
+
 void write_file_atomic(const fs::path& target, std::string_view bytes) {
   // POSIX calls rather than a std::ofstream: no stream buffer, one write for the bytes (most
-  // files of a dataset are a few KB, where the stream's setup is a good part of the cost).
-  write_atomic_with(target, [&](const fs::path& temporary) {
-    // The file create_exclusively made; O_NOFOLLOW: never through a link swapped in since.
-    const int fd = ::open(temporary.c_str(), O_WRONLY | O_TRUNC | O_NOFOLLOW | O_CLOEXEC);
-    if (fd < 0) throw_input_error(target.string(), "", "a writable file", std::strerror(errno));
+  // files of a dataset are a few KB, where the stream's setup is a good part of the cost). The
+  // bytes go through the descriptor that created the file: opening it again with O_TRUNC made
+  // ext4 (its auto_da_alloc for a truncated file) start the file's writeback in close().
+  commit_through_temporary(target, [&](const fs::path& temporary) {
+    const int fd = create_exclusively(temporary, target);
     size_t done = 0;
     while (done < bytes.size()) {
       const ssize_t written = ::write(fd, bytes.data() + done, bytes.size() - done);

@@ -86,6 +86,11 @@ void depth_as_read_back(const std::vector<float>& depth_mm, double depth_scale,
   const double max_value = 65535.0;
   out.resize(depth_mm.size());
   for (size_t i = 0; i < depth_mm.size(); ++i) {
+    // Background (most pixels): the 0 (of its sign) that the division and round below give.
+    if (depth_mm[i] == 0.0f) {
+      out[i] = depth_mm[i];
+      continue;
+    }
     // depth_to_png16's value (round half away from zero), then the reader's float32 product.
     const double value = std::round(static_cast<double>(depth_mm[i]) / depth_scale);
     out[i] = static_cast<float>(std::clamp(value, 0.0, max_value)) * scale;

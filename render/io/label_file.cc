@@ -578,13 +578,14 @@ std::array<const float*, kCodedMaps.size()> coded_maps(const LabelImage& labels)
 
 /// Version 4's predicted object coordinates of row v as float bit patterns (x, y, z), 0 where
 /// the instance map is 0, from the depth as the file stores it (0 where `keep_depth` is 0) and
-/// `geometry`: what the writer subtracts and the reader adds back. Every instance of the row
-/// must have a pose.
+/// `geometry`: what the writer subtracts and the reader adds back. Only pixels [u0, u1) of the
+/// row are looked at (the instance map must be 0 outside). Every instance of the row must have a
+/// pose.
 void predict_row(const LabelImage& labels, const uint8_t* keep_depth, const LabelGeometry& geometry,
-                 int v, std::array<std::vector<uint32_t>, 3>& expected) {
+                 int v, size_t u0, size_t u1, std::array<std::vector<uint32_t>, 3>& expected) {
   const size_t w = static_cast<size_t>(labels.width), begin = static_cast<size_t>(v) * w;
   for (auto& axis : expected) axis.assign(w, 0u);
-  for (size_t u = 0; u < w; ++u) {
+  for (size_t u = u0; u < u1; ++u) {
     const uint32_t instance = labels.instance[begin + u];
     if (instance == 0) continue;
     const float z = keep_depth && !keep_depth[begin + u] ? 0.0f : labels.depth_mm[begin + u];
@@ -595,9 +596,10 @@ void predict_row(const LabelImage& labels, const uint8_t* keep_depth, const Labe
 }
 
 /// Versions 2, 3 and 4 (`format`, label_file.h); versions 3 and 4 code the depth map as 0 where
-/// depth_region[i] is 0; version 4 predicts the object coordinates with `geometry`.
-std::string encode_compact_label_exr(const LabelImage& labels, LabelFormat format,
-                                     LabelCompression compression,
+/// depth_region[i] is 0; version 4 predicts the object coordinates with `geometry`. Every map is
+/// 0 outside `extent` (when known), whose pixels are coded without being looked at.
+std::string encode_compact_label_exr(const LabelImage& labels, const LabelExtent& extent,
+                                     LabelFormat format, LabelCompression compression,
                                      const std::vector<uint8_t>& depth_region,
                                      const LabelGeometry& geometry) {
   const int width = labels.width, height = labels.height;
@@ -637,11 +639,17 @@ std::string encode_compact_label_exr(const LabelImage& labels, LabelFormat forma
       }
       at += 4 * w;
     };
+    // The row's pixels that may be non-zero: [u0, u1).
+    size_t u0 = 0, u1 = w;
     // The differences of the row's bit patterns along the row (zigzag-coded in version 4);
-    // where `keep` is given, its zeros code the value 0.
+    // where `keep` is given, its zeros code the value 0. Before u0 and after u1 every difference
+    // is 0; at u1 the last value returns to 0.
     auto code_row_differences = [&](const float* row, const uint8_t* keep) {
+      const size_t last = std::min(u1 + 1, w);
+      std::fill(codes.begin(), codes.begin() + static_cast<std::ptrdiff_t>(u0), 0u);
+      std::fill(codes.begin() + static_cast<std::ptrdiff_t>(last), codes.end(), 0u);
       uint32_t before = 0;
-      for (size_t u = 0; u < w; ++u) {
+      for (size_t u = u0; u < last; ++u) {
         const uint32_t bits = keep && !keep[u] ? 0u : float_bits(row[u]);
         const uint32_t d = bits - before;
         before = bits;
@@ -654,14 +662,21 @@ std::string encode_compact_label_exr(const LabelImage& labels, LabelFormat forma
     };
     for (int y = y0; y < y1; ++y) {
       const size_t row = static_cast<size_t>(y);
+      if (extent.known()) {
+        u0 = static_cast<size_t>(extent.begin[row]);
+        u1 = static_cast<size_t>(extent.end[row]);
+      }
       code_row_differences(floats[0] + row * w, keep_depth ? keep_depth + row * w : nullptr);
       put_codes();
       put_uint(labels.instance, row);
       if (predicted) {
-        predict_row(labels, keep_depth, geometry, y, expected);
+        predict_row(labels, keep_depth, geometry, y, u0, u1, expected);
         for (size_t axis = 0; axis < 3; ++axis) {
           const float* obj = floats[1 + axis] + row * w;
-          for (size_t u = 0; u < w; ++u) codes[u] = zigzag(float_bits(obj[u]) - expected[axis][u]);
+          std::fill(codes.begin(), codes.end(), 0u);  // 0 - 0 outside [u0, u1)
+          for (size_t u = u0; u < u1; ++u) {
+            codes[u] = zigzag(float_bits(obj[u]) - expected[axis][u]);
+          }
           put_codes();
         }
       } else {
@@ -775,10 +790,10 @@ void write_label_exr(const fs::path& file, const LabelImage& labels, const Label
         << "version 4 needs the camera (fx = " << geometry.camera.fx
         << ", fy = " << geometry.camera.fy << ")";
   }
-  write_file_atomic(
-      file, format == LabelFormat::kPlain
-                ? encode_plain_label_exr(labels, extent)
-                : encode_compact_label_exr(labels, format, compression, depth_region, geometry));
+  write_file_atomic(file, format == LabelFormat::kPlain
+                              ? encode_plain_label_exr(labels, extent)
+                              : encode_compact_label_exr(labels, extent, format, compression,
+                                                         depth_region, geometry));
 }
 
 namespace {

@@ -40,7 +40,7 @@ rdpn_layer(render/io rdpn_render_io
 # models: mesh import (PLY reader, assimp), the object database, models_info.json, PLY output,
 # the model builder of `rdpn-render models`.
 rdpn_layer(render/models rdpn_render_models
-  SOURCES models/mesh_import.cc models/model_builder.cc models/model_info.cc models/model_symmetries.cc models/object_db.cc
+  SOURCES models/glb_header_check.cc models/mesh_import.cc models/model_builder.cc models/model_info.cc models/model_symmetries.cc models/object_db.cc
           models/ply_reader.cc models/ply_writer.cc
   DEPENDS render/io
   PRIVATE_LINK assimp::assimp TBB::tbb)

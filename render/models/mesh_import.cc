@@ -18,6 +18,7 @@
 #include <vector>
 
 #include "render/models/ascii_case.h"
+#include "render/models/glb_header_check.h"
 #include "render/models/mesh_files.h"
 #include "render/models/ply_reader.h"
 #include "render/util/error.h"
@@ -230,6 +231,7 @@ TriangleMesh import_with_assimp(const fs::path& file) {
     importer.SetPropertyInteger(AI_CONFIG_PP_RVC_FLAGS, aiComponent_NORMALS);
     flags |= aiProcess_RemoveComponent;
   }
+  check_glb_header(file);  // before assimp allocates what a GLB header claims
   const aiScene* scene = importer.ReadFile(name, flags);
   if (!scene || !scene->mRootNode) {
     const std::string message = importer.GetErrorString();

@@ -400,6 +400,63 @@ TEST(MeshImportErrors, HugeCountsInTheHeaderAreRefusedBeforeAllocating) {
   }
 }
 
+/// A binary glTF (GLB) of one triangle: the JSON chunk, then the BIN chunk of its positions and
+/// indices. Byte offsets: total length at 8, the JSON chunk's length at 12, the BIN chunk's
+/// length at `bin_length_at`.
+std::string triangle_glb(size_t& bin_length_at) {
+  std::string bin;
+  for (float x : {0.f, 0.f, 0.f, 1.f, 0.f, 0.f, 0.f, 1.f, 0.f}) append(bin, x);
+  for (uint16_t index : {0, 1, 2}) append(bin, index);
+  bin.resize(44, '\0');  // 4-byte aligned
+  std::string json = R"({"asset": {"version": "2.0"}, "scene": 0, "scenes": [{"nodes": [0]}],
+    "nodes": [{"mesh": 0}], "meshes": [{"primitives": [{"attributes": {"POSITION": 0},
+    "indices": 1}]}], "buffers": [{"byteLength": 44}],
+    "bufferViews": [{"buffer": 0, "byteOffset": 0, "byteLength": 36},
+                    {"buffer": 0, "byteOffset": 36, "byteLength": 6}],
+    "accessors": [{"bufferView": 0, "componentType": 5126, "count": 3, "type": "VEC3",
+                   "min": [0, 0, 0], "max": [1, 1, 0]},
+                  {"bufferView": 1, "componentType": 5123, "count": 3, "type": "SCALAR"}]})";
+  json.resize((json.size() + 3) / 4 * 4, ' ');
+  std::string glb = "glTF";
+  append(glb, uint32_t{2});
+  append(glb, static_cast<uint32_t>(12 + 8 + json.size() + 8 + bin.size()));
+  append(glb, static_cast<uint32_t>(json.size()));
+  append(glb, uint32_t{0x4E4F534A});  // "JSON"
+  glb += json;
+  bin_length_at = glb.size();
+  append(glb, static_cast<uint32_t>(bin.size()));
+  append(glb, uint32_t{0x004E4942});  // "BIN"
+  return glb + bin;
+}
+
+// assimp 5.2 allocates a GLB's JSON chunk at the length the header claims before it finds the
+// file short (the fuzzer's 771-byte file cost 2 GB): such lengths are refused before assimp reads
+// the file, naming the field; the intact file imports.
+TEST(MeshImportErrors, GlbLengthsBeyondTheFileAreRefusedBeforeAllocating) {
+  const fs::path dir = test::fresh_temp_dir();
+  size_t bin_length_at = 0;
+  const std::string glb = triangle_glb(bin_length_at);
+  write_text(dir / "tri.glb", glb);
+  const TriangleMesh mesh = import_mesh(dir / "tri.glb");
+  EXPECT_EQ(mesh.vertices_mm.size(), 3u);
+  EXPECT_EQ(mesh.faces.size(), 1u);
+  const auto edited = [&](size_t at, uint32_t value) {
+    std::string bytes = glb;
+    std::memcpy(&bytes[at], &value, 4);
+    write_text(dir / "tri.glb", bytes);
+    return dir / "tri.glb";
+  };
+  const std::string size = std::to_string(glb.size());
+  expect_error([&] { import_mesh(edited(12, 0x80000002u)); },
+               {"tri.glb: GLB chunk 0 length: expected at most " + std::to_string(glb.size() - 20) +
+                    " bytes (what the file holds from byte 20)",
+                "found 2147483650 bytes"});
+  expect_error([&] { import_mesh(edited(bin_length_at, 1000000000u)); },
+               {"tri.glb: GLB chunk 1 length", "found 1000000000 bytes"});
+  expect_error([&] { import_mesh(edited(8, 1000000000u)); },
+               {"tri.glb: GLB header length: expected at most " + size, "found 1000000000"});
+}
+
 TEST(MeshImportErrors, TruncatedAsciiPly) {
   const fs::path dir = test::fresh_temp_dir();
   std::string ply = kAsciiPly;

@@ -11,7 +11,8 @@ if(NOT LIBDEFLATE_INCLUDE_DIR OR NOT LIBDEFLATE_LIBRARY)
                       "package libdeflate-dev (scripts/setup.sh does)")
 endif()
 
-# util: errors, randomness and seeds, progress, atomic files, JSON and YAML reading.
+# util: errors, randomness and seeds, progress, atomic files, JSON and YAML reading, little-endian
+# integers.
 rdpn_layer(render/util rdpn_render_util
   SOURCES util/atomic_file.cc util/error.cc util/file_lock.cc util/json_io.cc util/parallel_jobs.cc
           util/yaml_reader.cc

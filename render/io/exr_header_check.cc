@@ -13,6 +13,7 @@
 #include <string>
 
 #include "render/util/error.h"
+#include "render/util/little_endian.h"
 
 namespace rdpn {
 namespace {
@@ -39,15 +40,6 @@ std::optional<std::string> read_name(std::ifstream& in, size_t max_length, bool&
   }
   too_long = true;
   return std::nullopt;
-}
-
-template <typename T>
-bool read_le(std::ifstream& in, T& value) {
-  unsigned char bytes[sizeof(T)];
-  if (!in.read(reinterpret_cast<char*>(bytes), sizeof(T))) return false;
-  value = 0;
-  for (size_t i = 0; i < sizeof(T); ++i) value |= static_cast<T>(bytes[i]) << (8 * i);
-  return true;
 }
 
 /// What a header says of its pixels: the data window and the channels' bytes per pixel.
@@ -244,7 +236,8 @@ void check_exr_attribute_sizes(const std::filesystem::path& file) {
   if (error) return;
   std::ifstream in(file, std::ios::binary);
   uint32_t magic = 0, version = 0;
-  if (!read_le(in, magic) || magic != kExrMagic || !read_le(in, version)) return;
+  if (!read_little_endian(in, magic) || magic != kExrMagic || !read_little_endian(in, version))
+    return;
   const bool multi_part = (version & kMultiPartFlag) != 0;
   const size_t max_name_length =
       (version & kLongNamesFlag) != 0 ? kLongNameLength : kShortNameLength;
@@ -276,7 +269,7 @@ void check_exr_attribute_sizes(const std::filesystem::path& file) {
       if (name->empty()) break;
       const std::optional<std::string> type = next_name("attribute type");
       int32_t size = 0;
-      if (!type || !read_le(in, size)) return;
+      if (!type || !read_little_endian(in, size)) return;
       const uint64_t at = static_cast<uint64_t>(in.tellg());
       const uint64_t rest = length > at ? length - at : 0;
       if (size < 0 || static_cast<uint64_t>(size) > rest) {

@@ -9,17 +9,10 @@
 #include <string>
 
 #include "render/util/error.h"
+#include "render/util/little_endian.h"
 
 namespace rdpn {
 namespace {
-
-bool read_u32(std::ifstream& in, uint32_t& value) {
-  unsigned char bytes[4];
-  if (!in.read(reinterpret_cast<char*>(bytes), 4)) return false;
-  value = static_cast<uint32_t>(bytes[0]) | static_cast<uint32_t>(bytes[1]) << 8 |
-          static_cast<uint32_t>(bytes[2]) << 16 | static_cast<uint32_t>(bytes[3]) << 24;
-  return true;
-}
 
 /// Throws when `claimed` bytes at `at` do not fit a file of `length` bytes.
 void check_fits(const std::filesystem::path& file, const std::string& field, uint64_t at,
@@ -42,12 +35,12 @@ void check_glb_header(const std::filesystem::path& file) {
   char magic[4];
   uint32_t version = 0, total = 0;
   if (!in.read(magic, 4) || std::string(magic, 4) != "glTF") return;
-  if (!read_u32(in, version) || !read_u32(in, total)) return;
+  if (!read_little_endian(in, version) || !read_little_endian(in, total)) return;
   if (version != 1 && version != 2) return;
   check_fits(file, "GLB header length", 0, total, length);
   if (version == 1) {
     uint32_t scene = 0, format = 0;
-    if (!read_u32(in, scene) || !read_u32(in, format)) return;
+    if (!read_little_endian(in, scene) || !read_little_endian(in, format)) return;
     check_fits(file, "GLB (glTF 1) scene length", 20, scene, length);
     return;
   }
@@ -55,7 +48,7 @@ void check_glb_header(const std::filesystem::path& file) {
   // every chunk within the total length the header gives (checked against the file above).
   for (uint64_t at = 12, index = 0; index == 0 || at + 8 <= total; ++index) {
     uint32_t chunk = 0, type = 0;
-    if (!read_u32(in, chunk) || !read_u32(in, type)) return;
+    if (!read_little_endian(in, chunk) || !read_little_endian(in, type)) return;
     const std::string field = "GLB chunk " + std::to_string(index) + " length";
     check_fits(file, field, at + 8, chunk, length);
     at += 8 + static_cast<uint64_t>(chunk);
